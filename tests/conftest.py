@@ -1,0 +1,48 @@
+"""A headless, isolated harness: Agg backend, a private matplotlib config, one BLAS thread.
+
+The shared reference data (../shared or $UAVPLAN_SHARED) is found through
+:func:`uavplan.data.shared_path`; tests that need it skip with the reason when it is
+missing, except under CI (CI=true), where a missing folder is a failure.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+os.environ.setdefault("MPLCONFIGDIR", tempfile.mkdtemp(prefix="uavplan-mpl-"))
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import pytest
+from hypothesis import HealthCheck, settings
+
+from uavplan.data import shared_dir
+
+settings.register_profile(
+    "uavplan", deadline=None, suppress_health_check=[HealthCheck.too_slow], max_examples=60
+)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "uavplan"))
+
+
+@pytest.fixture(scope="session")
+def shared():
+    """The shared data folder; skips (or fails under CI) when it is missing."""
+    root = shared_dir()
+    if not (root / "benchmarks").is_dir() or not (root / "data").is_dir():
+        message = f"shared data not found at {root} (set UAVPLAN_SHARED)"
+        if os.environ.get("CI"):
+            pytest.fail(message)
+        pytest.skip(message)
+    return root
+
+
+def pytest_collection_modifyitems(config, items):
+    """Real-drone tests run only when UAVPLAN_HARDWARE=1."""
+    if os.environ.get("UAVPLAN_HARDWARE") == "1":
+        return
+    skip = pytest.mark.skip(reason="needs real Tello drones; set UAVPLAN_HARDWARE=1 to run")
+    for item in items:
+        if "hardware" in item.keywords:
+            item.add_marker(skip)

@@ -1,0 +1,24 @@
+"""Every notebook executes top to bottom, headless, and its closing assertions hold."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from uavplan.notebook_runner import execute
+
+NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("[0-9][0-9]_*.py"))
+
+
+@pytest.mark.notebook
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_notebook_executes(path, tmp_path, shared):
+    nb = execute(path, figures_dir=tmp_path / "figures", env={"UAVPLAN_FAST": "1"})
+    assert any(c.cell_type == "code" for c in nb.cells)
+    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.output_type == "error"]
+    assert not errors
+
+
+def test_there_are_notebooks():
+    assert len(NOTEBOOKS) >= 2

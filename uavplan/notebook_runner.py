@@ -1,0 +1,50 @@
+"""Execute a jupytext percent-format notebook (``notebooks/NN_name.py``) headless.
+
+Used by the tests and by ``uavplan reproduce``. The notebook runs in a fresh kernel
+with its own folder as the working directory; figures go to ``figures_dir`` when given
+(through ``UAVPLAN_FIGURES``), and the executed ``.ipynb`` is written to ``out`` when given.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+
+def execute(path: str | Path, out: str | Path | None = None, figures_dir: str | Path | None = None,
+            timeout: int = 900, env: dict | None = None):
+    """Run every cell of the notebook at ``path``; raises ``CellExecutionError`` on failure.
+
+    Returns the executed :class:`nbformat.NotebookNode`.
+    """
+    import jupytext
+    from nbclient import NotebookClient
+
+    path = Path(path)
+    nb = jupytext.read(path)
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    old = {}
+    extra = dict(env or {})
+    extra.setdefault("MPLBACKEND", "Agg")
+    if figures_dir is not None:
+        extra["UAVPLAN_FIGURES"] = str(figures_dir)
+    for k, v in extra.items():
+        old[k] = os.environ.get(k)
+        os.environ[k] = v
+    try:
+        client = NotebookClient(nb, timeout=timeout, kernel_name="python3",
+                                resources={"metadata": {"path": str(path.parent)}})
+        client.execute()
+    finally:
+        for k, v in old.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    if out is not None:
+        import nbformat
+
+        out = Path(out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        nbformat.write(nb, out)
+    return nb

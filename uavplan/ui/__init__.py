@@ -1,0 +1,1 @@
+"""Notebook widgets (ipywidgets); import the library, never imported by it."""
