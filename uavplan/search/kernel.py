@@ -1,0 +1,228 @@
+"""A* and Dijkstra on 2D/3D occupancy arrays, compiled with numba, for large maps.
+
+The same search as the readable :func:`uavplan.search.astar` over a
+:class:`uavplan.search.GridGraph` (Reibán 2021, Algorithm 5, Fig. 37), with the same
+moves, the same no-corner-cutting rule, the same order of trying neighbours and the same
+tie-breaking, so it returns the same route and expands the same cells in the same order
+-- only about a hundred times faster, and in 9 bytes of search state per voxel, so that
+a route across the 89 M voxels of the Warframe ``A1`` map fits in memory.
+
+Connectivity and step costs [cells]: 4 or 8 in 2D, 6, 18 or 26 in 3D; an axis step costs
+1, a face diagonal sqrt 2, a cube diagonal sqrt 3, and a diagonal is allowed only when
+every cell of its bounding box is free.
+
+Heuristics (``"auto"`` picks the tightest admissible one for the connectivity):
+
+==========  ==============================================================  ==========
+connectivity  ``"auto"``                                                    admissible
+==========  ==============================================================  ==========
+4, 6        manhattan ``d0 + d1 + d2``                                      all four
+8, 26       octile ``d0 + (sqrt2 - 1) d1 + (sqrt3 - sqrt2) d2``             not manhattan
+18          face-diagonal distance (below)                                  not manhattan
+==========  ==============================================================  ==========
+
+(``d0 >= d1 >= d2`` are the sorted absolute coordinate differences.) With 18 moves there
+is no cube diagonal, so the octile distance is admissible but not tight: the exact
+obstacle-free distance is ``(d0 - d1 - d2) + sqrt2 (d1 + d2)`` when ``d0 >= d1 + d2``
+(diagonals pair the long axis with the two short ones), otherwise
+``sqrt2 * floor(s / 2) + (s mod 2)`` with ``s = d0 + d1 + d2`` (every face diagonal covers
+two units of ``s``, and an odd ``s`` needs one axis step, since a face diagonal never
+changes the parity of ``x + y + z``). Being the true distance in the obstacle-free graph,
+of which every map's graph is a subgraph, it is consistent. ``"manhattan"`` on a diagonal
+grid overestimates; it is accepted (as in the reference) but the route may then not be
+the shortest.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Sequence
+
+import numpy as np
+
+from uavplan.errors import InvalidInputError
+from uavplan.search import _kernel_numba as _k
+from uavplan.search.grid import GridGraph
+from uavplan.search.result import SearchResult
+
+HEURISTIC_CODES = {
+    "zero": _k.H_ZERO,
+    "manhattan": _k.H_MANHATTAN,
+    "euclidean": _k.H_EUCLIDEAN,
+    "octile": _k.H_OCTILE,
+}
+# the reference search's module (its tie margin EPS, if it has one, is followed here)
+_REFERENCE = importlib.import_module("uavplan.search.best_first")
+AUTO = {4: "manhattan", 6: "manhattan", 8: "octile", 18: "face-diagonal", 26: "octile"}
+
+
+def grid_astar(
+    blocked: np.ndarray,
+    start: Sequence[int],
+    goal: Sequence[int],
+    connectivity: int,
+    heuristic: str = "auto",
+    trace: bool = False,
+) -> SearchResult:
+    """Least-cost route between two cells of a 2D or 3D occupancy array (compiled A*).
+
+    Parameters
+    ----------
+    blocked : numpy.ndarray of bool, 2D ``(rows, columns)`` or 3D ``(x, y, z)``
+        True where a cell (voxel) is occupied.
+    start, goal : tuple of int
+        Cells, as indices into ``blocked``.
+    connectivity : int
+        4 or 8 (2D); 6, 18 or 26 (3D).
+    heuristic : {"auto", "manhattan", "euclidean", "octile", "zero"}
+        Estimate of the remaining cost [cells]; see the module docstring. ``"zero"``
+        gives Dijkstra's search.
+    trace : bool
+        Keep the exploration (``expanded``, ``queued``, ``distance``), for small maps
+        and figures. Without it those are empty / ``None`` and only the counts are kept
+        in ``extra``.
+
+    Returns
+    -------
+    SearchResult
+        ``algorithm="grid_astar"``; ``path`` is a list of int tuples from start to goal;
+        ``cost`` in cells; ``extra`` holds ``n_expanded``, ``n_queued`` and the
+        ``heuristic`` used.
+
+    Raises
+    ------
+    CellError
+        ``start`` or ``goal`` is outside the array or blocked (the message names it).
+    InvalidInputError
+        ``blocked`` is not 2D or 3D, or the connectivity or heuristic is unknown.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> blocked = np.zeros((10, 10), bool); blocked[2:8, 5] = True
+    >>> grid_astar(blocked, (0, 0), (9, 9), 4).cost
+    18.0
+    >>> r = grid_astar(np.zeros((3, 3, 3), bool), (0, 0, 0), (2, 2, 2), 26)
+    >>> r.path, round(r.cost, 6)
+    ([(0, 0, 0), (1, 1, 1), (2, 2, 2)], 3.464102)
+    """
+    return _run(blocked, start, goal, connectivity, heuristic, trace, "grid_astar")
+
+
+def grid_dijkstra(
+    blocked: np.ndarray, start: Sequence[int], goal: Sequence[int], connectivity: int, trace: bool = False
+) -> SearchResult:
+    """Dijkstra's search on an occupancy array: :func:`grid_astar` with the zero heuristic.
+
+    Reibán 2021, Algorithm 4. Same parameters and result as :func:`grid_astar`
+    (``algorithm="grid_dijkstra"``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> grid_dijkstra(np.zeros((4, 4), bool), (0, 0), (3, 3), 8).cost == 3 * 2 ** 0.5
+    True
+    """
+    return _run(blocked, start, goal, connectivity, "zero", trace, "grid_dijkstra")
+
+
+def _heuristic_name(heuristic: str, connectivity: int) -> str:
+    if heuristic == "auto":
+        return AUTO[connectivity]
+    if not isinstance(heuristic, str) or heuristic not in HEURISTIC_CODES:
+        raise InvalidInputError(
+            f"unknown heuristic {heuristic!r}; choose one of auto, {', '.join(HEURISTIC_CODES)}"
+        )
+    return heuristic
+
+
+def _tie_margin() -> float:
+    """The reference's relative margin under which a cheaper cost counts as a tie (0 if none)."""
+    return float(getattr(_REFERENCE, "EPS", 0.0))
+
+
+def _code(name: str) -> int:
+    return _k.H_FACE if name == "face-diagonal" else HEURISTIC_CODES[name]
+
+
+class _Padded:
+    """The map with one blocked layer around it, flat, and the moves as flat index steps."""
+
+    def __init__(self, graph: GridGraph) -> None:
+        blocked = graph.blocked
+        self.ndim = blocked.ndim
+        inner = blocked if self.ndim == 3 else blocked[:, :, None]
+        pad = (1, 1, 1) if self.ndim == 3 else (1, 1, 0)
+        self.shape = tuple(n + 2 * p for n, p in zip(inner.shape, pad))
+        self.pad = np.array(pad, np.int64)
+        grid = np.ones(self.shape, np.uint8)
+        grid[pad[0] : self.shape[0] - pad[0], pad[1] : self.shape[1] - pad[1], pad[2] : self.shape[2] - pad[2]] = inner
+        self.blocked = grid.reshape(-1)
+        strides = np.array([self.shape[1] * self.shape[2], self.shape[2], 1], np.int64)
+        moves = graph._moves
+        k = len(moves)
+        self.offset = np.zeros((k, 3), np.int64)
+        self.box = np.zeros((k, 6), np.int64)
+        self.n_box = np.zeros(k, np.int64)
+        self.cost = np.array([c for _o, c, _b in moves], np.float64)
+        for m, (o, _c, box) in enumerate(moves):
+            self.offset[m, : self.ndim] = o
+            for b, cell in enumerate(box):
+                self.box[m, b] = np.dot(np.pad(np.array(cell), (0, 3 - self.ndim)), strides)
+            self.n_box[m] = len(box)
+        self.delta = self.offset @ strides
+        self.strides = strides
+
+    def flat(self, cell: Sequence[int]) -> int:
+        c = np.zeros(3, np.int64)
+        c[: self.ndim] = cell
+        return int((c + self.pad) @ self.strides)
+
+    def cells(self, flat: np.ndarray) -> list[tuple[int, ...]]:
+        coords = np.stack(np.unravel_index(flat, self.shape), axis=1) - self.pad
+        return [tuple(c) for c in coords[:, : self.ndim].tolist()]
+
+    def unpad(self, values: np.ndarray) -> np.ndarray:
+        v = values.reshape(self.shape)
+        p = self.pad
+        v = v[p[0] : self.shape[0] - p[0], p[1] : self.shape[1] - p[1], p[2] : self.shape[2] - p[2]]
+        return v if self.ndim == 3 else v[:, :, 0]
+
+
+def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm) -> SearchResult:
+    graph = GridGraph(blocked, connectivity)
+    name = _heuristic_name(heuristic, connectivity)
+    graph.check_node(start, "start")
+    graph.check_node(goal, "goal")
+    start = tuple(int(c) for c in start)
+    goal = tuple(int(c) for c in goal)
+
+    grid = _Padded(graph)
+    size = grid.blocked.size
+    g = np.zeros(size, np.float64)  # zeroed lazily by the OS: untouched pages cost nothing
+    parent = np.zeros(size, np.uint8)
+    s, t = grid.flat(start), grid.flat(goal)
+    found, n_expanded, n_queued, expanded, queued = _k.search(
+        grid.blocked, np.array(grid.shape, np.int64), s, t, grid.delta, grid.offset, grid.cost,
+        grid.box, grid.n_box, _code(name), _tie_margin(), g, parent, bool(trace),
+    )
+    extra = {"n_expanded": int(n_expanded), "n_queued": int(n_queued), "heuristic": name}
+    distance = None
+    if trace:
+        distance = np.where(grid.unpad(parent) == 0, np.inf, grid.unpad(g))
+    common = dict(
+        expanded=grid.cells(expanded) if trace else [],
+        queued=grid.cells(queued) if trace else [],
+        distance=distance,
+        algorithm=algorithm,
+        extra=extra,
+    )
+    if not found:
+        return SearchResult(
+            path=[], cost=float("inf"), found=False,
+            reason=f"the goal {goal!r} cannot be reached from the start {start!r}: "
+            f"the search exhausted the {int(n_expanded)} cells reachable from the start",
+            **common,
+        )
+    path = grid.cells(_k.walk_back(parent, grid.delta, t))
+    return SearchResult(path=path, cost=float(g[t]), found=True, **common)
