@@ -15,10 +15,10 @@ os.environ.setdefault("MPLCONFIGDIR", tempfile.mkdtemp(prefix="uavplan-mpl-"))
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
-import pytest
-from hypothesis import HealthCheck, settings
+import pytest  # noqa: E402
+from hypothesis import HealthCheck, settings  # noqa: E402
 
-from uavplan.data import shared_dir
+from uavplan.data import shared_dir  # noqa: E402
 
 settings.register_profile(
     "uavplan", deadline=None, suppress_health_check=[HealthCheck.too_slow], max_examples=60

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Any, Hashable
+from collections.abc import Hashable
+from typing import Any
 
 from uavplan.search.best_first import best_first
 from uavplan.search.heuristics import Heuristic, resolve
@@ -38,7 +39,7 @@ def astar(
     --------
     >>> import numpy as np
     >>> from uavplan.search.grid import GridGraph
-    >>> grid = GridGraph(np.ones((3, 3), bool), connectivity=4)
+    >>> grid = GridGraph(np.zeros((3, 3), bool), connectivity=4)
     >>> astar(grid, (0, 0), (2, 2), "manhattan").cost
     4.0
     """

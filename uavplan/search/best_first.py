@@ -7,20 +7,26 @@ the list (Function 1), which makes the cost optimal for a consistent heuristic.
 
 Tie-breaking (deterministic): among entries with equal ``f = g + h`` the one with the
 smaller ``h`` (nearer the goal) comes first, then the one pushed earlier (first in,
-first out). Neighbours are relaxed in the order the graph yields them.
+first out). Neighbours are relaxed in the order the graph yields them. A cost lower by
+less than a relative ``EPS`` (float rounding) does not replace the known one.
 """
 
 from __future__ import annotations
 
 import heapq
+from collections.abc import Hashable
 from itertools import count
-from typing import Any, Hashable
+from typing import Any
 
 from uavplan.search.graphs import as_graph, check_endpoints, check_weight, view, walk_back
 from uavplan.search.heuristics import Heuristic
 from uavplan.search.result import SearchResult
 
 Node = Hashable
+
+#: Relative margin below which a cheaper cost counts as a tie: sums of 1 and sqrt 2 in a
+#: different order differ in the last bit, which must not reopen an expanded node.
+EPS = 1e-12
 
 
 def best_first(graph: Any, start: Node, goal: Node, h: Heuristic, algorithm: str) -> SearchResult:
@@ -58,7 +64,7 @@ def best_first(graph: Any, start: Node, goal: Node, h: Heuristic, algorithm: str
             )
         for other, weight in g_graph.neighbours(node):
             new_g = g_node + check_weight(node, other, weight)
-            if new_g < g.get(other, float("inf")):
+            if new_g < g.get(other, float("inf")) - EPS * new_g:
                 if other not in g:
                     queued.append(other)
                 g[other] = new_g

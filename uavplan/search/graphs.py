@@ -14,7 +14,8 @@ the form users expect, such as an array of the grid's shape).
 
 from __future__ import annotations
 
-from typing import Any, Callable, Hashable, Iterable, Protocol
+from collections.abc import Callable, Hashable, Iterable
+from typing import Any, Protocol
 
 import networkx as nx
 
@@ -92,7 +93,9 @@ def check_weight(node: Node, neighbour: Node, weight: float) -> float:
     try:
         w = float(weight)
     except (TypeError, ValueError):
-        raise InvalidInputError(f"edge {node!r} -> {neighbour!r} has a weight that is not a number: {weight!r}") from None
+        raise InvalidInputError(
+            f"edge {node!r} -> {neighbour!r} has a weight that is not a number: {weight!r}"
+        ) from None
     if not w >= 0.0:  # also catches NaN
         raise InvalidInputError(f"edge {node!r} -> {neighbour!r} has a negative weight {w}")
     return w

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from collections import deque
-from typing import Any, Hashable
+from collections.abc import Hashable
+from typing import Any
 
 from uavplan.search.graphs import as_graph, check_endpoints, view
 from uavplan.search.result import SearchResult

@@ -16,7 +16,7 @@ zero       always (A* then expands like Dijkstra)
 from __future__ import annotations
 
 import math
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 from uavplan.errors import InvalidInputError
 

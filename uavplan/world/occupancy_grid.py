@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Sequence
 
 import numpy as np
 
@@ -82,7 +82,7 @@ class OccupancyGrid:
         workspace: Sequence[Sequence[float]] | Sequence[float],
         obstacles: Iterable[Sequence[Sequence[float]]],
         cell_size: float,
-    ) -> "OccupancyGrid":
+    ) -> OccupancyGrid:
         """Rasterise polygon obstacles into a grid covering the workspace.
 
         Parameters
@@ -122,7 +122,7 @@ class OccupancyGrid:
         return cls(blocked, cell_size, (xmin, ymin))
 
     @classmethod
-    def from_strings(cls, rows: Sequence[str], cell_size: float = 1.0, blocked_chars: str = "#@OTW") -> "OccupancyGrid":
+    def from_strings(cls, rows: Sequence[str], cell_size: float = 1.0, blocked_chars: str = "#@OTW") -> OccupancyGrid:
         """A grid from text rows, one character per cell (``#`` blocked, ``.`` free)."""
         if not rows or len({len(r) for r in rows}) != 1:
             raise InvalidInputError("rows must be non-empty strings of one common length")
@@ -141,7 +141,7 @@ class OccupancyGrid:
         Path(path).write_text(json.dumps(self.to_dict(), indent=1) + "\n")
 
     @classmethod
-    def from_dict(cls, data: dict, source: str | None = None) -> "OccupancyGrid":
+    def from_dict(cls, data: dict, source: str | None = None) -> OccupancyGrid:
         """Build from the dict of :meth:`to_dict`; errors name ``source`` and the field."""
         if not isinstance(data, dict):
             raise MapFormatError("the top level must be a JSON object", source)
@@ -166,7 +166,7 @@ class OccupancyGrid:
         return cls(np.array([[ch == "#" for ch in r] for r in rows]), float(size), tuple(origin))
 
     @classmethod
-    def from_json(cls, path: str | Path) -> "OccupancyGrid":
+    def from_json(cls, path: str | Path) -> OccupancyGrid:
         """Read a grid written by :meth:`to_json`."""
         try:
             data = json.loads(Path(path).read_text())

@@ -1,0 +1,25 @@
+# The two commands of README.md: `make reproduce` (the main job) and `make test`.
+# Both set up the machine first (tools/setup.sh: Debian packages, .venv, PyPI).
+VENV := .venv
+STAMP := $(VENV)/.stamp-setup
+OUT ?= out
+
+.PHONY: setup test test-fast reproduce lint
+
+$(STAMP): pyproject.toml tools/setup.sh
+	bash tools/setup.sh
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+test: setup
+	$(VENV)/bin/python -m pytest
+
+test-fast: setup
+	$(VENV)/bin/python -m pytest -m "not slow and not browser and not notebook"
+
+reproduce: setup
+	$(VENV)/bin/uavplan reproduce --out $(OUT)
+
+lint: setup
+	$(VENV)/bin/ruff check .
