@@ -21,13 +21,16 @@ if [ -n "$missing" ]; then
   fi
 fi
 
+# pip prints a harmless warning per package about a local mirror folder on some machines;
+# hide those lines but keep pip's exit status.
+pip_quiet() { "$@" 2>&1 | { grep -v "is ignored: it is neither" || true; }; return "${PIPESTATUS[0]}"; }
+
 PYTHON=${PYTHON:-python3}
 [ -x .venv/bin/python ] || "$PYTHON" -m venv .venv
-.venv/bin/python -m pip install -q --upgrade pip 2>&1 | grep -v "is ignored" || true
-.venv/bin/python -m pip install -q -e ".[dev]" 2>&1 | grep -v "is ignored" || true
+pip_quiet .venv/bin/python -m pip install -q --upgrade pip
+pip_quiet .venv/bin/python -m pip install -q -e ".[dev]"
 # djitellopy is only an independent check in the tests; its video dependencies are not needed.
-.venv/bin/python -m pip install -q --no-deps "djitellopy==2.5.0" av "cbs-mapf==0.5" 2>&1 | grep -v "is ignored" || true
-.venv/bin/python -m pip check >/dev/null || { .venv/bin/python -m pip check | grep -v djitellopy | grep -v cbs-mapf || true; }
+pip_quiet .venv/bin/python -m pip install -q --no-deps "djitellopy==2.5.0" av "cbs-mapf==0.5"
 .venv/bin/python -c "import uavplan, numba, vedo, jupytext, nbclient, hypothesis" \
   || { echo "setup: the environment is incomplete" >&2; exit 1; }
 echo "setup: ready ($(.venv/bin/python --version), uavplan $(.venv/bin/python -c 'import uavplan; print(uavplan.__version__)'))"
