@@ -1,0 +1,238 @@
+"""The drone's flight limits and the voxel layers they allow (Reibán 2021, section V, Table I).
+
+:class:`FlightLimits` holds the physical limits of a Tello EDU and the rules of the route;
+:meth:`FlightLimits.layers` turns them into voxel layers for one room (:class:`LayerBand`).
+Two presets:
+
+``tello``
+    The drone as the SDK and the user manual describe it: take-off to 0.8 m, never below
+    0.5 m, at most 6 m (or the ceiling), smallest move 0.2 m, cruise at 0.5 m/s,
+    separation 0.5 m vertical and 0.5 m horizontal between the centres of two drones.
+``thesis``
+    The thesis's own planner: it assumed a 1 m take-off (so it climbed to the 1.25 m layer),
+    never cruised below 0.75 m and kept one free voxel below every route voxel (a later
+    route never sits directly above an earlier one). With it the three experiment rooms
+    give exactly the route lengths of Tables V, VII and IX.
+
+Heights are measured from the floor (the bottom of layer ``k = 0``). A layer is *at or
+above* a height when the centre of its voxels is; the drone's centre flies through voxel
+centres.
+
+Separation (Table I) is read as: two drones are apart when their centres differ by at
+least ``separation_horizontal_m`` along x, or along y, or by at least
+``separation_vertical_m`` along z; that is, their safety boxes (0.5 m × 0.5 m × 0.5 m
+centred on the drones) do not overlap. This is stricter than a Euclidean horizontal
+distance (a box apart along x or y is also apart in the plane).
+
+Examples
+--------
+>>> from uavplan.constraints import TELLO, THESIS
+>>> band = TELLO.layers(voxel_size=0.5, n_layers=4)
+>>> band.takeoff_layer, band.min_layer, band.max_layer
+(2, 1, 3)
+>>> THESIS.layers(0.5, 4).takeoff_layer, THESIS.support_below
+(2, True)
+>>> TELLO.separation_voxels(0.25)
+(1, 1)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from uavplan.errors import InvalidInputError
+
+_EPS = 1e-9
+CONNECTIVITIES = (6, 18, 26)
+
+
+@dataclass(frozen=True)
+class LayerBand:
+    """The voxel layers a drone uses in one room.
+
+    Attributes
+    ----------
+    takeoff_layer : int
+        The layer the route climbs to straight above the start pad (the first layer at
+        or above the take-off height).
+    min_layer : int
+        The lowest layer the drone may cruise in (at or above the minimum height); the
+        route descends straight down onto the goal pad from this layer.
+    max_layer : int
+        The highest layer it may cruise in (at or below the maximum height and inside the room).
+    n_layers : int
+        Layers of the room.
+    """
+
+    takeoff_layer: int
+    min_layer: int
+    max_layer: int
+    n_layers: int
+
+    @property
+    def landing_layer(self) -> int:
+        """The layer of the last cruise voxel, above the goal pad (the minimum layer)."""
+        return self.min_layer
+
+
+@dataclass(frozen=True)
+class FlightLimits:
+    """Physical limits of the drone and the rules the planner keeps.
+
+    Attributes
+    ----------
+    name : str
+        Preset name (``"tello"``, ``"thesis"`` or your own).
+    takeoff_height_m : float
+        Height the drone reaches by itself after ``takeoff`` [m] (Tello: about 0.8 m).
+    min_height_m, max_height_m : float
+        Lowest and highest cruise height of the drone's centre [m] (Tello: 0.5 m and 6 m).
+    min_move_m : float
+        Smallest distance of one SDK move command [m] (Tello: 0.2 m); a voxel must not be
+        smaller, or a one-voxel step could not be flown.
+    cruise_speed_m_s : float
+        Speed used for the predicted flight time [m/s] (the thesis flew at 0.5 m/s).
+    separation_horizontal_m, separation_vertical_m : float
+        Least distance between the centres of two drones [m]: apart when far enough
+        along x, or y (horizontal), or z (vertical); see the module notes.
+    support_below : bool
+        Keep one free voxel directly below every cruise voxel (the thesis planner's rule;
+        the floor counts as not free).
+    reserve_pad_columns : bool
+        Keep every drone's start and goal columns (floor to ceiling) free of the other
+        drones' routes.
+    connectivity : int
+        Moves of the cruise search: 6 (axis steps, the thesis), 18 or 26 (diagonals,
+        flown with ``go x y z speed``).
+    """
+
+    name: str = "tello"
+    takeoff_height_m: float = 0.8
+    min_height_m: float = 0.5
+    max_height_m: float = 6.0
+    min_move_m: float = 0.2
+    cruise_speed_m_s: float = 0.5
+    separation_horizontal_m: float = 0.5
+    separation_vertical_m: float = 0.5
+    support_below: bool = False
+    reserve_pad_columns: bool = True
+    connectivity: int = 6
+
+    def __post_init__(self) -> None:
+        for f in ("takeoff_height_m", "min_height_m", "max_height_m", "min_move_m", "cruise_speed_m_s",
+                  "separation_horizontal_m", "separation_vertical_m"):
+            value = getattr(self, f)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise InvalidInputError(f"flight limits {self.name!r}: {f} must be a number, got {value!r}")
+        for f in ("takeoff_height_m", "max_height_m", "min_move_m", "cruise_speed_m_s"):
+            if not getattr(self, f) > 0:
+                raise InvalidInputError(f"flight limits {self.name!r}: {f} must be positive, got {getattr(self, f)}")
+        for f in ("min_height_m", "separation_horizontal_m", "separation_vertical_m"):
+            if getattr(self, f) < 0:
+                raise InvalidInputError(f"flight limits {self.name!r}: {f} must not be negative")
+        if self.min_height_m > self.max_height_m:
+            raise InvalidInputError(
+                f"flight limits {self.name!r}: min_height_m {self.min_height_m} is above "
+                f"max_height_m {self.max_height_m}")
+        if self.takeoff_height_m < self.min_height_m:
+            raise InvalidInputError(
+                f"flight limits {self.name!r}: takeoff_height_m {self.takeoff_height_m} is below "
+                f"min_height_m {self.min_height_m}")
+        if self.takeoff_height_m > self.max_height_m:
+            raise InvalidInputError(
+                f"flight limits {self.name!r}: takeoff_height_m {self.takeoff_height_m} is above "
+                f"max_height_m {self.max_height_m}")
+        if self.connectivity not in CONNECTIVITIES:
+            raise InvalidInputError(
+                f"flight limits {self.name!r}: connectivity must be one of {CONNECTIVITIES}, got {self.connectivity!r}")
+
+    # -- layers of one room -----------------------------------------------------------------
+    def check_voxel_size(self, voxel_size: float) -> None:
+        """Raise when a voxel is smaller than the smallest move (a step could not be flown)."""
+        if voxel_size < self.min_move_m - _EPS:
+            raise InvalidInputError(
+                f"voxel size {voxel_size} m is smaller than the smallest move of {self.min_move_m} m "
+                f"(flight limits {self.name!r}): a one-voxel step could not be flown")
+
+    def layers(self, voxel_size: float, n_layers: int) -> LayerBand:
+        """The take-off, minimum and maximum layers for voxels of ``voxel_size`` [m].
+
+        Layer ``k`` has its centre ``(k + 0.5) * voxel_size`` above the floor.
+
+        Raises
+        ------
+        InvalidInputError
+            The voxel is smaller than the smallest move, or the room is too low for the
+            take-off height or the minimum height.
+        """
+        self.check_voxel_size(voxel_size)
+        centre = lambda k: (k + 0.5) * voxel_size  # height of a layer's centre [m]
+        first_at_or_above = lambda h: max(0, math.ceil(h / voxel_size - 0.5 - _EPS))
+        takeoff = first_at_or_above(self.takeoff_height_m)
+        low = first_at_or_above(self.min_height_m)
+        high = min(n_layers - 1, math.floor(self.max_height_m / voxel_size - 0.5 + _EPS))
+        room = f"the room is {n_layers} layers of {voxel_size} m high ({n_layers * voxel_size:g} m)"
+        if takeoff > high:
+            raise InvalidInputError(
+                f"flight limits {self.name!r}: the take-off height {self.takeoff_height_m} m needs layer {takeoff} "
+                f"(centre {centre(takeoff):g} m) but {room} and the highest usable layer is {high}")
+        if low > high:
+            raise InvalidInputError(
+                f"flight limits {self.name!r}: the minimum height {self.min_height_m} m needs layer {low} "
+                f"but {room} and the highest usable layer is {high}")
+        return LayerBand(takeoff_layer=takeoff, min_layer=low, max_layer=high, n_layers=n_layers)
+
+    def separation_voxels(self, voxel_size: float) -> tuple[int, int]:
+        """Inflation ``(horizontal, vertical)`` [voxels] that keeps the separation between routes.
+
+        Two voxel centres ``d`` voxels apart along an axis are ``d * voxel_size`` apart, so
+        they are separated along it when ``d >= ceil(separation / voxel_size)``. Blocking
+        the box of half-width ``ceil(separation / voxel_size) - 1`` around every voxel of a
+        planned route leaves exactly the voxels that are separated from it.
+
+        >>> FlightLimits().separation_voxels(0.5), FlightLimits().separation_voxels(0.2)
+        ((0, 0), (2, 2))
+        """
+        def radius(sep: float) -> int:
+            return max(0, math.ceil(sep / voxel_size - _EPS) - 1)
+
+        return radius(self.separation_horizontal_m), radius(self.separation_vertical_m)
+
+    # -- variants and files ---------------------------------------------------------------------
+    def with_connectivity(self, connectivity: int) -> FlightLimits:
+        """The same limits with another move set (6, 18 or 26)."""
+        return dataclasses.replace(self, connectivity=connectivity)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str | None = None) -> FlightLimits:
+        """Limits from :meth:`to_dict`; unknown fields are an error naming ``source``."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(data) - names)
+        if unknown:
+            raise InvalidInputError(f"{source or 'flight limits'}: unknown field(s) {unknown}; known: {sorted(names)}")
+        return cls(**data)
+
+
+#: The Tello EDU as the SDK guide and manual describe it (thesis section V, Table I).
+TELLO = FlightLimits()
+
+#: The thesis's own planner: 1 m take-off (1.25 m layer), cruise at 0.75 m or higher,
+#: one free voxel below every route voxel.
+THESIS = FlightLimits(name="thesis", takeoff_height_m=1.0, min_height_m=0.75, support_below=True)
+
+PRESETS: dict[str, FlightLimits] = {"tello": TELLO, "thesis": THESIS}
+
+
+def get_limits(name: str | FlightLimits) -> FlightLimits:
+    """A preset by name (``"tello"`` or ``"thesis"``), or the limits given."""
+    if isinstance(name, FlightLimits):
+        return name
+    try:
+        return PRESETS[name]
+    except (KeyError, TypeError):
+        raise InvalidInputError(f"unknown flight limits {name!r}; choose one of {', '.join(PRESETS)}") from None

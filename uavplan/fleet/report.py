@@ -1,0 +1,207 @@
+"""What the fleet planner returns: one plan or one failure per drone, keyed by drone id.
+
+Reibán 2021, Fig. 47 and 50: the planner answers in finite time with routes, or with a
+failure report that names the drone. Here a failure never shifts another drone's route
+(the original dropped a failed route from its list, so later routes went to the wrong
+drone): every result is stored under its own drone's id.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any
+
+from uavplan.constraints import FlightLimits
+from uavplan.world.rooms import DroneId
+
+
+class Reason(StrEnum):
+    """Why a drone got no route."""
+
+    #: its start or goal pad is not on the room's floor
+    OUTSIDE_ROOM = "outside_room"
+    #: an obstacle sits on its pad or in its climb or descent column
+    PAD_BLOCKED = "pad_blocked"
+    #: its pad is another drone's pad, or too close to it for the separation
+    PAD_CONFLICT = "pad_conflict"
+    #: no route exists in the room under the limits, whatever the other drones do
+    NO_ROUTE = "no_route"
+    #: a route exists in the room, but the routes of the drones planned before it close it
+    BLOCKED_BY_EARLIER_ROUTES = "blocked_by_earlier_routes"
+
+
+@dataclass(frozen=True)
+class DronePlan:
+    """A planned route (Reibán 2021, Fig. 44-46).
+
+    Attributes
+    ----------
+    drone_id : int or str
+    start_cell, goal_cell : (i, j)
+        Pads [voxels].
+    route : tuple of (i, j, k)
+        Every voxel from the start pad up, across and down to the goal pad.
+    waypoints_m : tuple of (x, y, z)
+        The flown points [m], collinear steps merged; first and last on the floor.
+    length_m : float
+        Flown length, floor to floor [m] (sum of the straight segments).
+    climb_m, cruise_m, descent_m : float
+        Its parts: the climb to the take-off layer, the cruise, the final descent [m].
+    node_count_length_m : float
+        The thesis's convention: number of route voxels times the voxel size [m]
+        (equal to ``length_m`` for 6-connected routes).
+    moves : int
+        Voxel steps of the route (``len(route) - 1``).
+    predicted_time_s : float
+        At the cruise speed (:func:`uavplan.fleet.timing.predicted_time_s`) [s].
+    connectivity : int
+        Moves used by the cruise search.
+    n_expanded : int
+        Voxels the cruise search expanded.
+    """
+
+    drone_id: DroneId
+    start_cell: tuple[int, int]
+    goal_cell: tuple[int, int]
+    route: tuple[tuple[int, int, int], ...]
+    waypoints_m: tuple[tuple[float, float, float], ...]
+    length_m: float
+    climb_m: float
+    cruise_m: float
+    descent_m: float
+    node_count_length_m: float
+    moves: int
+    predicted_time_s: float
+    connectivity: int = 6
+    n_expanded: int = 0
+
+    status = "planned"
+    ok = True
+
+
+@dataclass(frozen=True)
+class DroneFailure:
+    """A drone that got no route, and why.
+
+    Attributes
+    ----------
+    drone_id : int or str
+    reason : Reason
+    message : str
+        Names the drone and what blocks it.
+    start_cell, goal_cell : (i, j)
+    cell : tuple or None
+        The pad or voxel at fault, when there is one.
+    blocking : tuple
+        Ids of the drones whose routes or pads are in the way.
+    """
+
+    drone_id: DroneId
+    reason: Reason
+    message: str
+    start_cell: tuple[int, int]
+    goal_cell: tuple[int, int]
+    cell: tuple | None = None
+    blocking: tuple = ()
+
+    status = "failed"
+    ok = False
+
+
+@dataclass(frozen=True)
+class ConnectivityComparison:
+    """How much shorter and faster diagonal moves are than the thesis's 6-connected ones.
+
+    Both plans use the same room, limits and order; the totals count only drones planned
+    under both. ``per_drone`` maps id -> ``{"length_m", "baseline_length_m", "time_s",
+    "baseline_time_s"}``.
+    """
+
+    connectivity: int
+    baseline_connectivity: int
+    per_drone: dict
+    length_m: float
+    baseline_length_m: float
+    time_s: float
+    baseline_time_s: float
+
+    @property
+    def shorter_percent(self) -> float:
+        """Total length saved, in percent of the 6-connected total."""
+        return 100.0 * (1.0 - self.length_m / self.baseline_length_m) if self.baseline_length_m else 0.0
+
+    @property
+    def faster_percent(self) -> float:
+        """Total predicted flight time saved, in percent of the 6-connected total."""
+        return 100.0 * (1.0 - self.time_s / self.baseline_time_s) if self.baseline_time_s else 0.0
+
+
+@dataclass(frozen=True)
+class PlanReport:
+    """Plans and failures of a fleet, keyed by drone id (in the order the drones were given).
+
+    Attributes
+    ----------
+    results : dict
+        drone id -> :class:`DronePlan` or :class:`DroneFailure`.
+    order : tuple
+        The order the drones were planned in (earlier routes are obstacles for later ones).
+    limits : FlightLimits
+    voxel_size : float
+    room_name : str
+    orders_tried : int
+        How many orders the planner tried (1 without the order search).
+    comparison : ConnectivityComparison or None
+        For 18/26-connected plans: against 6-connected moves.
+    planning_time_s : float
+        Wall-clock time of the planning [s] (measured, for information).
+    voxel_map : VoxelMap or None
+        The room the routes were planned in.
+    """
+
+    results: dict
+    order: tuple
+    limits: FlightLimits
+    voxel_size: float
+    room_name: str = ""
+    orders_tried: int = 1
+    comparison: ConnectivityComparison | None = None
+    planning_time_s: float = 0.0
+    voxel_map: Any = field(default=None, repr=False)
+
+    def __getitem__(self, drone_id: Any) -> DronePlan | DroneFailure:
+        return self.results[drone_id]
+
+    def __iter__(self):
+        return iter(self.results.values())
+
+    def __len__(self) -> int:
+        return len(self.results)
+
+    @property
+    def plans(self) -> dict:
+        """drone id -> DronePlan, for the drones that got a route."""
+        return {k: r for k, r in self.results.items() if r.ok}
+
+    @property
+    def failures(self) -> dict:
+        """drone id -> DroneFailure."""
+        return {k: r for k, r in self.results.items() if not r.ok}
+
+    @property
+    def all_planned(self) -> bool:
+        return not self.failures
+
+    @property
+    def total_length_m(self) -> float:
+        return round(sum(p.length_m for p in self.plans.values()), 9)
+
+    @property
+    def total_time_s(self) -> float:
+        return round(sum(p.predicted_time_s for p in self.plans.values()), 9)
+
+    @property
+    def routes(self) -> dict:
+        """drone id -> voxel route of the planned drones."""
+        return {k: p.route for k, p in self.plans.items()}

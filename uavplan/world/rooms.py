@@ -1,0 +1,286 @@
+"""Room files: a voxel room with its obstacles and the drones that fly in it.
+
+A room file is JSON (``data/environments/*.json``)::
+
+    {
+      "format": "uavplan.room", "version": 1,
+      "name": "thesis-environment-1",
+      "description": "free text",
+      "voxel_size_m": 0.5,
+      "size_m": [3.0, 3.0, 2.0],
+      "origin_m": [-0.25, -0.25, 0.0],
+      "obstacles": {
+        "voxels": [[1, 0, 3], ...],
+        "blocks_m": [{"min": [x, y, z], "max": [x, y, z], "label": "shelf"}, ...],
+        "mesh": {"file": "mesh-room.obj"}
+      },
+      "drones": [
+        {"id": 1, "start_cell": [0, 0], "goal_cell": [5, 0], "reference": {...}}, ...
+      ],
+      "reference": {...}
+    }
+
+* ``size_m`` must be a whole number of voxels along each axis; ``origin_m`` is the room's
+  lower corner on the floor (default ``[0, 0, 0]``), so voxel ``(i, j, k)`` has its centre
+  at ``origin + voxel_size * (i + 0.5, j + 0.5, k + 0.5)``.
+* ``obstacles`` may combine occupied ``voxels`` (``(i, j, k)``, ``k = 0`` touches the
+  floor), axis-aligned ``blocks_m`` in metres (a voxel is occupied when a block overlaps
+  its interior) and one ``mesh`` (STL/OBJ, in metres in the room's frame; ``file`` is
+  relative to the room file; voxelised with trimesh, see :meth:`VoxelMap.from_mesh`).
+* ``drones``: a unique ``id`` (integer or string), the take-off pad ``start_cell`` and
+  the landing pad ``goal_cell`` as floor cells ``(i, j)``. A pad outside the room is not a
+  format error: the planner reports it as that drone's failure. ``reference`` holds
+  anything to compare with (the thesis's route length, for instance).
+
+Every error names the file and the field (``drones[2].goal_cell``).
+
+Examples
+--------
+>>> room = Room.from_dict({"format": "uavplan.room", "version": 1, "name": "box",
+...     "voxel_size_m": 0.5, "size_m": [2, 2, 2], "obstacles": {"voxels": [[1, 1, 0]]},
+...     "drones": [{"id": "a", "start_cell": [0, 0], "goal_cell": [3, 3]}]})
+>>> room.voxel_map.shape, room.drones[0]
+((4, 4, 4), DroneTask(id='a', start_cell=(0, 0), goal_cell=(3, 3), reference={}))
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from uavplan.errors import InvalidInputError, MapFormatError
+from uavplan.world.voxel_map import VoxelMap, check_format, int_list, number_list, positive_number, read_json, shape_for
+
+FORMAT = "uavplan.room"
+DroneId = int | str
+
+
+@dataclass(frozen=True)
+class DroneTask:
+    """One drone's job: take off from one floor pad and land on another (thesis Fig. 49).
+
+    Attributes
+    ----------
+    id : int or str
+        The drone's name in reports (the thesis numbers them 1-4).
+    start_cell, goal_cell : tuple of int
+        Take-off and landing pads ``(i, j)`` on the floor [voxels].
+    reference : dict
+        Values to compare with (e.g. ``{"thesis_route_length_m": 5.0}``).
+    """
+
+    id: DroneId
+    start_cell: tuple[int, int]
+    goal_cell: tuple[int, int]
+    reference: dict = field(default_factory=dict, compare=False)
+
+    @classmethod
+    def coerce(cls, item: Any) -> DroneTask:
+        """A DroneTask from itself, a ``(id, start, goal)`` tuple or a dict with those keys."""
+        if isinstance(item, DroneTask):
+            return item
+        if isinstance(item, dict):
+            return cls(item["id"], tuple(item["start_cell"]), tuple(item["goal_cell"]), dict(item.get("reference", {})))
+        try:
+            drone_id, start, goal = item
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"a drone must be a DroneTask, a dict or (id, start, goal); got {item!r}") from None
+        return cls(drone_id, tuple(start), tuple(goal))
+
+
+@dataclass(frozen=True, eq=False)
+class Room:
+    """A voxel room and its drones, as read from or written to a room file.
+
+    Attributes
+    ----------
+    name : str
+    voxel_map : VoxelMap
+    drones : tuple of DroneTask
+    description : str
+    obstacles : dict
+        The obstacle description as in the file (kept so that saving writes it back).
+    reference : dict
+        Free metadata (for the thesis rooms: where the data came from).
+    source : str or None
+        The file it was read from.
+    """
+
+    name: str
+    voxel_map: VoxelMap
+    drones: tuple[DroneTask, ...] = ()
+    description: str = ""
+    obstacles: dict = field(default_factory=dict)
+    reference: dict = field(default_factory=dict)
+    source: str | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "drones", tuple(DroneTask.coerce(d) for d in self.drones))
+        check_unique_ids(self.drones, self.source)
+        if not self.obstacles:
+            object.__setattr__(self, "obstacles", {"voxels": [list(v) for v in self.voxel_map.occupied_voxels()]})
+
+    @classmethod
+    def from_voxel_map(cls, voxel_map: VoxelMap, drones: Sequence[Any] = (), name: str | None = None,
+                       description: str = "") -> Room:
+        """A room around an existing map (its obstacles are saved as a voxel list)."""
+        return cls(name or voxel_map.name or "room", voxel_map, tuple(drones), description)
+
+    # -- files ------------------------------------------------------------------------------------
+    @classmethod
+    def load(cls, path: str | Path) -> Room:
+        """Read and validate a room file (see the module docstring)."""
+        path = Path(path)
+        return cls.from_dict(read_json(path), str(path), base_dir=path.parent)
+
+    def save(self, path: str | Path) -> None:
+        """Write the room file; a mesh reference is rewritten relative to the new file."""
+        path = Path(path)
+        Path(path).write_text(json.dumps(self.to_dict(base_dir=path.parent), indent=1) + "\n")
+
+    def to_dict(self, base_dir: str | Path | None = None) -> dict:
+        obstacles = dict(self.obstacles)
+        if "mesh" in obstacles:
+            mesh = dict(obstacles["mesh"])
+            file = Path(mesh["file"])
+            if base_dir is not None and file.is_absolute():
+                mesh["file"] = os.path.relpath(file, base_dir)
+            obstacles["mesh"] = mesh
+        vm = self.voxel_map
+        out = {"format": FORMAT, "version": 1, "name": self.name}
+        if self.description:
+            out["description"] = self.description
+        out.update({"voxel_size_m": vm.voxel_size, "size_m": list(vm.size_m), "origin_m": list(vm.origin),
+                    "obstacles": obstacles, "drones": [_drone_dict(d) for d in self.drones]})
+        if self.reference:
+            out["reference"] = self.reference
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str | None = None, base_dir: str | Path | None = None) -> Room:
+        """Validate a room dict; errors name ``source`` and the field."""
+        check_format(data, FORMAT, 1, source)
+        known = {"format", "version", "name", "description", "voxel_size_m", "size_m", "origin_m", "obstacles",
+                 "drones", "reference"}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise MapFormatError(f"unknown field(s) {unknown}", source, unknown[0])
+        name = data.get("name")
+        if not isinstance(name, str) or not name:
+            raise MapFormatError(f"must be a non-empty string, got {name!r}", source, "name")
+        voxel = positive_number(data.get("voxel_size_m"), source, "voxel_size_m")
+        size = number_list(data.get("size_m"), 3, source, "size_m")
+        try:
+            shape = shape_for(size, voxel)
+        except InvalidInputError as exc:
+            raise MapFormatError(str(exc), source, "size_m") from None
+        origin = number_list(data.get("origin_m", [0.0, 0.0, 0.0]), 3, source, "origin_m")
+        obstacles = data.get("obstacles", {})
+        blocked = _obstacles(obstacles, shape, voxel, origin, name, source, base_dir)
+        drones = data.get("drones", [])
+        if not isinstance(drones, list):
+            raise MapFormatError("must be a list of drones", source, "drones")
+        tasks = tuple(_drone(d, n, source) for n, d in enumerate(drones))
+        for key in ("description", "reference"):
+            kind = str if key == "description" else dict
+            if key in data and not isinstance(data[key], kind):
+                raise MapFormatError(f"must be a {'string' if kind is str else 'JSON object'}", source, key)
+        check_unique_ids(tasks, source)
+        resolved = dict(obstacles)
+        if "mesh" in resolved:
+            resolved["mesh"] = {**resolved["mesh"], "file": str(_mesh_path(resolved["mesh"], base_dir))}
+        return cls(name, VoxelMap(blocked, voxel, origin, name), tasks, data.get("description", ""), resolved,
+                   data.get("reference", {}), source)
+
+
+def check_unique_ids(drones: Sequence[DroneTask], source: str | None = None) -> None:
+    """Raise naming the repeated drone id (and the file)."""
+    seen: dict = {}
+    for n, d in enumerate(drones):
+        key = (type(d.id).__name__, d.id)
+        if key in seen:
+            raise MapFormatError(f"drone id {d.id!r} is used twice (drones[{seen[key]}] and drones[{n}])",
+                                 source, f"drones[{n}].id")
+        seen[key] = n
+
+
+def _drone(d: Any, n: int, source: str | None) -> DroneTask:
+    where = f"drones[{n}]"
+    if not isinstance(d, dict):
+        raise MapFormatError("must be an object with id, start_cell and goal_cell", source, where)
+    unknown = sorted(set(d) - {"id", "start_cell", "goal_cell", "reference"})
+    if unknown:
+        raise MapFormatError(f"unknown field(s) {unknown}", source, f"{where}.{unknown[0]}")
+    drone_id = d.get("id")
+    if isinstance(drone_id, bool) or not isinstance(drone_id, (int, str)) or drone_id == "":
+        raise MapFormatError(f"must be an integer or a non-empty string, got {drone_id!r}", source, f"{where}.id")
+    start = int_list(d.get("start_cell"), 2, source, f"{where}.start_cell")
+    goal = int_list(d.get("goal_cell"), 2, source, f"{where}.goal_cell")
+    ref = d.get("reference", {})
+    if not isinstance(ref, dict):
+        raise MapFormatError("must be a JSON object", source, f"{where}.reference")
+    return DroneTask(drone_id, start, goal, ref)
+
+
+def _drone_dict(d: DroneTask) -> dict:
+    out = {"id": d.id, "start_cell": list(d.start_cell), "goal_cell": list(d.goal_cell)}
+    if d.reference:
+        out["reference"] = d.reference
+    return out
+
+
+def _mesh_path(mesh: Any, base_dir: str | Path | None) -> Path:
+    file = Path(mesh["file"])
+    return file if file.is_absolute() or base_dir is None else Path(base_dir) / file
+
+
+def _obstacles(obstacles: Any, shape: tuple, voxel: float, origin: tuple, name: str, source: str | None,
+               base_dir: str | Path | None) -> np.ndarray:
+    """The occupancy array of the ``obstacles`` field."""
+    if not isinstance(obstacles, dict):
+        raise MapFormatError("must be an object with voxels, blocks_m and/or mesh", source, "obstacles")
+    unknown = sorted(set(obstacles) - {"voxels", "blocks_m", "mesh"})
+    if unknown:
+        raise MapFormatError(f"unknown field(s) {unknown}", source, f"obstacles.{unknown[0]}")
+    vm = VoxelMap(np.zeros(shape, bool), voxel, origin, name)
+    blocked = np.zeros(shape, dtype=bool)
+    voxels = obstacles.get("voxels", [])
+    if not isinstance(voxels, list):
+        raise MapFormatError("must be a list of [i, j, k]", source, "obstacles.voxels")
+    for n, v in enumerate(voxels):
+        field_name = f"obstacles.voxels[{n}]"
+        idx = int_list(v, 3, source, field_name)
+        if not vm.inside(idx):
+            raise MapFormatError(f"voxel {list(idx)} is outside the room {vm.describe()}", source, field_name)
+        blocked[idx] = True
+    blocks = obstacles.get("blocks_m", [])
+    if not isinstance(blocks, list):
+        raise MapFormatError("must be a list of {min, max}", source, "obstacles.blocks_m")
+    for n, b in enumerate(blocks):
+        field_name = f"obstacles.blocks_m[{n}]"
+        if not isinstance(b, dict) or not {"min", "max"} <= set(b) or set(b) - {"min", "max", "label"}:
+            raise MapFormatError("must be an object with min, max (and an optional label)", source, field_name)
+        lo = number_list(b["min"], 3, source, f"{field_name}.min")
+        hi = number_list(b["max"], 3, source, f"{field_name}.max")
+        try:
+            blocked[vm.box_slices((lo, hi), field_name)] = True
+        except InvalidInputError as exc:
+            raise MapFormatError(str(exc), source, field_name) from None
+    if "mesh" in obstacles:
+        mesh = obstacles["mesh"]
+        if not isinstance(mesh, dict) or not isinstance(mesh.get("file"), str) or set(mesh) - {"file"}:
+            raise MapFormatError('must be {"file": "name.obj"}', source, "obstacles.mesh")
+        path = _mesh_path(mesh, base_dir)
+        if not path.is_file():
+            raise MapFormatError(f"mesh file {path} not found", source, "obstacles.mesh.file")
+        try:
+            blocked |= VoxelMap.from_mesh(path, voxel, vm.size_m, origin, name).blocked
+        except InvalidInputError as exc:
+            raise MapFormatError(str(exc), source, "obstacles.mesh.file") from None
+    return blocked
