@@ -15,13 +15,14 @@ space: it is free when ``lo`` has its obstacle below it (or is the floor) and ``
 obstacle above it (or is the ceiling). Each free gap being swept is an *open cell* whose
 left side is known. At a stop ``X``:
 
-1. the gaps touching a vertex at ``X`` are found by bisection on ``y`` (the status is sorted
-   by height at ``X``); of these, the pairs ``(lo, hi)`` that are still consecutive after
-   the update keep their open cell (no vertex is between them);
+1. the gaps whose closure holds a vertex at ``X`` are found by bisection on ``y`` (the
+   status is sorted by height at ``X``), before and after step 2; every one of them changes
+   (a vertex in a gap has an edge inside it on the left or on the right), and gaps no vertex
+   touches keep their open cell;
 2. the edges ending at ``X`` leave the status and those starting at ``X`` enter it (found
    by bisection on the key ``(y, slope, side)``);
-3. every other touched gap on the left closes its cell at ``X``, every other touched gap on
-   the right opens a cell at ``X``: the closed and opened gaps cover the vertical
+3. every touched gap on the left closes its cell at ``X``, every touched free gap on the
+   right opens a cell at ``X``: the closed and opened gaps cover the vertical
    extensions up and down from the vertices at ``X`` to the first obstacle or wall;
 4. a closed and an opened cell whose sides overlap in a segment of positive length are
    adjacent through that segment (a merge of two lists sorted by ``y``).
@@ -138,7 +139,8 @@ def _update_status(status: list[_Edge], ys: list[float], x: float, starting: lis
     for k in sorted(ending, reverse=True):
         del status[k]
     # just right of x the edges are ordered by height at x, then by slope; an obstacle edge
-    # lying on the floor or ceiling goes on the free side of it
+    # lying on the floor goes above it and one on the ceiling below it (the other order would
+    # give the same cells: the zero-width gap between them is never free)
     key = lambda f: (f.y_at(x), f.slope, f.solid_above)
     for e in starting:
         insort(status, e, key=key)
@@ -195,17 +197,17 @@ def vertical_decomposition(polygon_map: PolygonMap) -> CellDecomposition:
         # 2. edges ending at x leave the status, edges starting at x enter it
         _update_status(status, ys, x, starts.get(x, []))
         right = _touched_gaps(status, ys, x)
-        # 3. close and open the cells of the touched gaps that changed
-        kept = {(lo.id, hi.id) for lo, hi in left} & {(lo.id, hi.id) for lo, hi in right}
+        # 3. every touched gap changes (a vertex in a gap's closure has an edge inside the gap
+        #    on the left or on the right), so its cell closes and new cells open on the right
         closed = []
         for lo, hi in left:
-            cell = open_cells.pop((lo.id, hi.id), None) if (lo.id, hi.id) not in kept else None
+            cell = open_cells.pop((lo.id, hi.id), None)
             if cell is not None:
                 pending[cell][3] = x
                 closed.append((lo.y_at(x), hi.y_at(x), cell))
         opened = []
         for lo, hi in right:
-            if (lo.id, hi.id) not in kept and _is_free(lo, hi):
+            if _is_free(lo, hi):
                 cell = len(pending)
                 pending.append([x, lo, hi, None])
                 open_cells[(lo.id, hi.id)] = cell

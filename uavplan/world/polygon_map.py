@@ -311,7 +311,7 @@ class PolygonMap:
                 raise PolygonError(
                     f"{label}, vertex {j} {_fmt((x, y))} {self.unit} is outside the workspace "
                     f"[{xmin:g}, {xmax:g}] x [{ymin:g}, {ymax:g}]", i, j)
-        if signed_area(pts) == 0.0:
+        if _collinear(pts):
             raise PolygonError(f"{label} has zero area (its vertices are collinear)", i)
         import shapely
         from shapely.geometry import Polygon
@@ -383,6 +383,12 @@ def nearest_edge(vertices: Sequence[Point], point: Sequence[float]) -> int:
                 0.0, 1.0)
     closest = p + t[:, None] * d
     return int(np.argmin(np.hypot(*(closest - np.asarray(point)).T)))
+
+
+def _collinear(pts: Sequence[Point]) -> bool:
+    """All vertices on one line (zero area; a bow-tie's signed area is zero too, but it is not this)."""
+    (x0, y0), (x1, y1) = pts[0], pts[1]
+    return all((x - x0) * (y1 - y0) == (y - y0) * (x1 - x0) for x, y in pts[2:])
 
 
 def _reason_point(reason: str) -> tuple[float, float] | None:
