@@ -35,7 +35,10 @@ def _axes(ax, projection: str | None = None):
 
 def plot_map(polygon_map, ax=None, start: Sequence[float] | None = None, goal: Sequence[float] | None = None,
              names: bool = False, title: str | None = None):
-    """The workspace and its obstacles, with optional start (green) and goal (red) marks (Fig. 27)."""
+    """The workspace and its obstacles, with optional start (green) and goal (red) marks (Fig. 27).
+
+    ``names=True`` writes each obstacle's name (or index) at its vertex mean.
+    """
     from matplotlib.patches import Polygon as PolygonPatch
     from matplotlib.patches import Rectangle
 
@@ -46,7 +49,8 @@ def plot_map(polygon_map, ax=None, start: Sequence[float] | None = None, goal: S
         ax.add_patch(PolygonPatch(vs, closed=True, fc=OBSTACLE, ec="k", lw=0.8, alpha=0.9))
         if names:
             c = np.mean(vs, axis=0)
-            ax.annotate(polygon_map.label(i), c, ha="center", va="center", fontsize=7, color="w")
+            text = polygon_map.names[i] if polygon_map.names and polygon_map.names[i] else str(i)
+            ax.annotate(text, c, ha="center", va="center", fontsize=8, color="w")
     for point, colour, label in ((start, START, "start"), (goal, GOAL, "goal")):
         if point is not None:
             ax.plot(*point, "o", ms=8, color=colour, mec="k", label=label, zorder=5)
