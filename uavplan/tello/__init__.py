@@ -1,0 +1,38 @@
+"""Tello EDU flight: the SDK 2.0 protocol, a client and swarm, and a UDP emulator.
+
+Reibán (2021), section VIII: SDK text commands over UDP to port 8889 of each drone,
+answered when the action is done, and a state string from every drone to port 8890,
+sorted by sender IP.
+
+* :mod:`~uavplan.tello.protocol`: command grammar and ranges, replies, state string;
+* :class:`Tello`, :class:`Swarm`, :class:`StateReceiver`: the client side;
+* :class:`~uavplan.tello.emulator.Emulator`: emulated drones on 127.0.0.11, .12, …;
+* :func:`emulated_swarm`: both at once on free ports; :func:`close_all` closes whatever
+  a notebook left open.
+
+Nothing here sends to an address outside 127.0.0.0/8 unless a client is opened with
+``allow_network=True`` for real drones.
+"""
+
+from uavplan.tello.client import Tello, TimeoutPolicy
+from uavplan.tello.emulator import Drift, Emulator, FaultConfig
+from uavplan.tello.envelope import FlightEnvelope
+from uavplan.tello.errors import (
+    AddressNotAllowedError,
+    ClientClosedError,
+    CommandError,
+    PortInUseError,
+    TelloCommandError,
+)
+from uavplan.tello.outcome import CommandOutcome, DroppedReply, Status
+from uavplan.tello.registry import close_all
+from uavplan.tello.session import emulated_swarm
+from uavplan.tello.state_receiver import StateReceiver, StateRecord, Subscription
+from uavplan.tello.swarm import MissionOutcome, Swarm
+
+__all__ = [
+    "AddressNotAllowedError", "ClientClosedError", "CommandError", "CommandOutcome", "Drift", "DroppedReply",
+    "Emulator", "FaultConfig", "FlightEnvelope", "MissionOutcome", "PortInUseError", "StateReceiver",
+    "StateRecord", "Status", "Subscription", "Swarm", "Tello", "TelloCommandError", "TimeoutPolicy", "close_all",
+    "emulated_swarm",
+]

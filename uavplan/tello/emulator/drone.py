@@ -1,0 +1,410 @@
+"""One emulated Tello EDU: the SDK's behaviour, driven by time, without any socket.
+
+:class:`EmulatedDrone` is a plain object: :meth:`~EmulatedDrone.receive` takes a
+command and the emulated time, :meth:`~EmulatedDrone.poll` advances the flight to a time
+and returns the replies that have become due, :meth:`~EmulatedDrone.state` gives the state
+line at a time. The UDP side (:mod:`uavplan.tello.emulator.emulator`) only moves datagrams
+and keeps the clock, so the behaviour can be tested, and reasoned about, on its own.
+
+Behaviour of the real drone (SDK 2.0 guide, real-drone reports; Reibán 2021, section VIII):
+
+* nothing but ``command`` is answered before SDK mode;
+* ``takeoff`` climbs to about 0.8 m in about 5 s, ``land`` takes about 3 s from there;
+  moves take distance over speed, with acceleration; the reply comes when the action ends;
+* errors where the drone gives them: ``out of range``, ``unknown command: …``,
+  ``error Motor stop`` for a flight command on the ground, ``error`` for a take-off
+  below 10 % battery or any command but a read while another action runs, and
+  ``error Auto land`` while it lands by itself;
+* it lands by itself after 15 s without a command, and below 5 % battery;
+* ``emergency`` stops the motors (it falls) and is not answered; ``rc`` is never answered;
+* the battery drains (100 % lasts about 13 min of flight), the height never goes below the
+  floor and ``down`` stops at the lowest hover height.
+
+Sign conventions of the state are those of :mod:`uavplan.tello.protocol.state`; pitch is
+negative (nose down) when accelerating forward, roll positive when accelerating right.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from uavplan.tello.emulator.drift import Drift, TruePose, rotate_cw
+from uavplan.tello.emulator.faults import FaultInjector
+from uavplan.tello.envelope import FlightEnvelope
+from uavplan.tello.errors import CommandError
+from uavplan.tello.kinematics import (
+    G_CM_S2,
+    Motion,
+    Pose,
+    Profile,
+    Segment,
+    body_to_frame,
+    frame_to_body,
+    hold,
+    line,
+    turn,
+)
+from uavplan.tello.protocol.commands import MOVES, Command, CommandKind, parse_command
+from uavplan.tello.protocol.state import TelloState, sdk_velocity
+
+_BODY_MOVES = {"forward": (1, 0, 0), "back": (-1, 0, 0), "left": (0, 1, 0), "right": (0, -1, 0),
+               "up": (0, 0, 1), "down": (0, 0, -1)}
+
+
+@dataclass(frozen=True)
+class Outgoing:
+    """A reply the drone sends at emulated time ``at`` to command number ``seq``."""
+
+    at: float
+    text: str
+    seq: int
+    command: str
+
+
+@dataclass(frozen=True)
+class Sensors:
+    """Noise of the sensors that the state string reports (0 for clean numbers)."""
+
+    accel_noise: float = 2.0  # thousandths of g
+    baro_noise: float = 0.02  # metres
+    baro_base: float = 100.0  # metres, the barometric altitude of the floor
+
+
+@dataclass
+class _Action:
+    seq: int | None  # the command it answers (None for an automatic landing)
+    command: str
+    segment: Segment
+    lands: bool = False
+
+
+class EmulatedDrone:
+    """The SDK behaviour and kinematics of one drone.
+
+    Parameters
+    ----------
+    index : int
+        Position in the fleet (0-based); names the serial number.
+    rng : numpy.random.Generator
+        Generator for latency, sensor noise and drift (the injector has its own).
+    faults : FaultInjector
+    envelope : FlightEnvelope
+    drift : Drift
+    battery : float
+        Charge at power-on [%].
+    start : tuple
+        Pose of the drone in the room at power-on: x, y, z [m] and yaw [degrees,
+        clockwise]; the true pose log is written in the room frame.
+    t0 : float
+        Emulated time of power-on [s].
+    """
+
+    def __init__(self, index: int, rng: np.random.Generator, faults: FaultInjector, *,
+                 envelope: FlightEnvelope | None = None, drift: Drift | None = None, battery: float = 100.0,
+                 start: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0), sensors: Sensors | None = None,
+                 t0: float = 0.0) -> None:
+        self.index = index
+        self.rng = rng
+        self.faults = faults
+        self.env = envelope or FlightEnvelope()
+        self.sensors = sensors or Sensors()
+        self.start = tuple(float(v) for v in start)
+        self.true = TruePose(drift or Drift(), rng)
+        self.serial = f"0TQZEMU{index + 1:07d}"
+        self.sdk = False
+        self.motors_on = False
+        self.mission_pads = False
+        self.speed = self.env.default_speed
+        self.battery = float(battery)
+        self.motor_time = 0.0
+        self.segment: Segment = hold(t0, Pose())
+        self.action: _Action | None = None
+        self.auto_landing = False
+        self.last_command = t0
+        self.last_action_end = t0
+        self._t = t0
+        self._seq = 0
+        #: (t, x, y, z, yaw, x_nominal, y_nominal, z_nominal, yaw_nominal, airborne) in the room frame, m and degrees
+        self.truth: list[tuple] = []
+        #: (seq, t, text) of every datagram received as a command
+        self.commands: list[tuple[int, float, str]] = []
+
+    # ----------------------------------------------------------------- time
+    @property
+    def airborne(self) -> bool:
+        return self.motors_on and self.segment.at(self._t).pose.z > 0.0
+
+    @property
+    def flying(self) -> bool:
+        """Motors on (taking off, flying or landing)."""
+        return self.motors_on
+
+    def nominal(self, t: float | None = None) -> Motion:
+        """The nominal motion at ``t`` (default: the last time the drone was advanced to)."""
+        return self.segment.at(self._t if t is None else t)
+
+    def _advance(self, t: float) -> None:
+        dt = t - self._t
+        if dt <= 0:
+            return
+        before = self.segment.at(self._t).pose
+        after = self.segment.at(t).pose
+        self.battery = max(0.0, self.battery - dt * (self.env.drain_flying if self.motors_on else self.env.drain_idle))
+        if self.motors_on:
+            self.motor_time += dt
+        self.true.advance(before, after, dt, airborne=self.motors_on and after.z > 0.0)
+        self._t = t
+
+    def _idle_deadline(self) -> float | None:
+        if not self.motors_on or self.action is not None:
+            return None
+        return max(self.last_command, self.last_action_end) + self.env.idle_land_time
+
+    def _battery_deadline(self) -> float | None:
+        if not self.motors_on or self.auto_landing:
+            return None
+        left = self.battery - self.env.auto_land_battery
+        return self._t + max(left, 0.0) / self.env.drain_flying if left > 1e-9 else self._t
+
+    def next_event_time(self) -> float | None:
+        """When something happens by itself next: an action ends, an automatic landing starts."""
+        times = [self._idle_deadline(), self._battery_deadline()]
+        if self.action is not None:
+            times.append(self.action.segment.end_time)
+        times = [t for t in times if t is not None and math.isfinite(t)]
+        return min(times) if times else None
+
+    def poll(self, now: float) -> list[Outgoing]:
+        """Advance to ``now``; the replies of actions that ended meanwhile."""
+        out: list[Outgoing] = []
+        for _ in range(8):  # events in time order; there are never more than a few
+            t = self.next_event_time()
+            if t is None or t > now:
+                break
+            self._advance(t)
+            if self.action is not None and self.action.segment.end_time <= t:
+                out.extend(self._finish_action(t))
+            elif self.motors_on and not self.auto_landing:
+                # low battery (an action under way is cut short) or 15 s without a command
+                cut = self.action
+                self._start_landing(t, seq=None, command="(auto land)")
+                if cut is not None and cut.seq is not None:
+                    out.append(self._reply(t, "error Auto land", cut.seq, cut.command))
+        self._advance(now)
+        return out
+
+    # ------------------------------------------------------------- actions
+    def _latency(self) -> float:
+        lo, hi = self.env.latency
+        return float(self.rng.uniform(lo, hi)) if hi > lo else lo
+
+    def _reply(self, t: float, text: str, seq: int, command: str) -> Outgoing:
+        return Outgoing(t + self._latency(), text, seq, command)
+
+    def _finish_action(self, t: float) -> list[Outgoing]:
+        action = self.action
+        end = action.segment.end
+        self.segment = hold(t, end)
+        self.action = None
+        self.last_action_end = t
+        if action.lands:
+            self.motors_on = False
+            self.auto_landing = False
+        if action.seq is None:
+            return []
+        return [self._reply(t, "ok", action.seq, action.command)]
+
+    def _begin(self, t: float, segment: Segment, seq: int | None, command: str, lands: bool = False) -> None:
+        self.true.new_move()
+        self.segment = segment
+        self.action = _Action(seq, command, segment, lands)
+
+    def _start_landing(self, t: float, seq: int | None, command: str) -> None:
+        here = self.segment.at(t).pose
+        self.auto_landing = seq is None
+        down = line(t, here, (here.x, here.y, 0.0), self.env.land_speed, self.env.accel, tail=self.env.land_tail)
+        self._begin(t, down, seq, command, lands=True)
+
+    def receive(self, text: str, now: float) -> list[Outgoing]:
+        """Take the command ``text`` at emulated time ``now``; the replies it causes.
+
+        Replies due from earlier actions are included (the drone is first advanced to
+        ``now``). A reply to a motion is not in the list: it comes from :meth:`poll` when
+        the action ends.
+        """
+        out = self.poll(now)
+        self._seq += 1
+        seq = self._seq
+        self.commands.append((seq, now, text))
+        word = text.strip()
+        if not self.sdk:
+            if word == "command":
+                self.sdk = True
+                self.last_command = now
+                out.append(self._reply(now, "ok", seq, word))
+            return out  # not in SDK mode: the drone ignores text commands
+        self.last_command = now
+        try:
+            command = parse_command(word)
+        except CommandError as exc:
+            out.append(self._reply(now, exc.reply, seq, word))
+            return out
+        reply = self._execute(command, now, seq)
+        if reply is not None:
+            out.append(self._reply(now, reply, seq, command.text))
+        return out
+
+    def _execute(self, command: Command, now: float, seq: int) -> str | None:
+        """Carry out ``command``; the immediate reply, or ``None`` (answered later, or never)."""
+        name = command.name
+        if command.kind is CommandKind.READ:
+            return self._read(name, now)
+        if name == "command":
+            return "ok"
+        if name == "emergency":
+            self._emergency(now)
+            return None
+        if name == "rc":
+            self._rc(command, now)
+            return None
+        if self.action is not None:
+            return "error Auto land" if self.auto_landing else "error"
+        if name == "speed":
+            self.speed = float(command.args[0])
+            return "ok"
+        if name in ("mon", "moff", "mdirection"):
+            self.mission_pads = name != "moff"
+            return "ok"
+        if name == "ap":
+            self.sdk = False  # the drone reboots to join the router: out of SDK mode
+            return "OK,drone will reboot in 3s"
+        if name == "takeoff":
+            return self._takeoff(now, seq, command.text)
+        if not self.motors_on:
+            return "error Motor stop"
+        if name == "land":
+            self._start_landing(now, seq, command.text)
+            return None
+        if self.faults.hit("not_joystick"):
+            return "error Not joystick"
+        self._move(command, now, seq)
+        return None
+
+    def _takeoff(self, now: float, seq: int, text: str) -> str | None:
+        if self.motors_on:
+            return "error"
+        if self.battery < self.env.min_takeoff_battery:
+            return "error"
+        if self.faults.hit("no_imu"):
+            return "error No valid imu"
+        env = self.env
+        here = self.segment.at(now).pose
+        climb = Profile.fit(env.takeoff_height, env.takeoff_time - env.spinup_time)
+        segment = line(now, here, (here.x, here.y, env.takeoff_height), 0.0, 0.0,
+                       delay=env.spinup_time, profile=climb)
+        self.motors_on = True
+        self._begin(now, segment, seq, text)
+        return None
+
+    def _move(self, command: Command, now: float, seq: int) -> None:
+        env = self.env
+        here = self.segment.at(now).pose
+        name, args = command.name, command.args
+        if name in ("cw", "ccw"):
+            degrees = args[0] if name == "cw" else -args[0]
+            self._begin(now, turn(now, here, degrees, env.yaw_rate, env.yaw_accel), seq, command.text)
+            return
+        if name in MOVES:
+            f, lft, u = (c * args[0] for c in _BODY_MOVES[name])
+            speed = self.speed
+        else:  # go x y z speed: body frame, x forward, y left, z up
+            f, lft, u = args[:3]
+            speed = float(args[3])
+        dx, dy = body_to_frame(here.yaw, f, lft)
+        z = here.z + u
+        if u < 0:
+            z = max(z, min(here.z, env.min_height))
+        segment = line(now, here, (here.x + dx, here.y + dy, z), speed, env.accel)
+        self._begin(now, segment, seq, command.text)
+
+    def _emergency(self, now: float) -> None:
+        if not self.motors_on:
+            return
+        here = self.segment.at(now).pose
+        self.motors_on = False
+        self.auto_landing = False
+        self.action = None
+        self.last_action_end = now
+        self.segment = Segment("fall", now, here)
+
+    def _rc(self, command: Command, now: float) -> None:
+        if not self.motors_on or self.action is not None:
+            return
+        a, b, c, d = (v / 100.0 for v in command.args)
+        here = self.segment.at(now).pose
+        vx, vy = body_to_frame(here.yaw, b * self.env.rc_speed, -a * self.env.rc_speed)
+        self.segment = Segment("velocity", now, here, velocity=(vx, vy, c * self.env.rc_speed),
+                               yaw_rate=d * self.env.rc_yaw_rate, floor=self.env.min_height)
+
+    def _read(self, name: str, now: float) -> str:
+        pose = self.true.pose(self.segment.at(now).pose)
+        values = {
+            "battery?": lambda: f"{int(self.battery)}",
+            "speed?": lambda: f"{self.speed:.1f}",
+            "time?": lambda: f"{int(self.motor_time)}s",
+            "wifi?": lambda: "90",
+            "sdk?": lambda: "20",
+            "sn?": lambda: self.serial,
+            "height?": lambda: f"{round(pose.z / 10.0)}dm",
+            "tof?": lambda: f"{self._tof(pose.z) * 10}mm",
+        }
+        return values[name]()
+
+    # --------------------------------------------------------------- state
+    def _tof(self, z: float) -> int:
+        if not self.motors_on or z <= 10.0:
+            return 10
+        return 6553 if z > 800.0 else round(z)
+
+    def room_pose(self, local: Pose) -> tuple[float, float, float, float]:
+        """A pose of the drone's own frame (cm) in the room frame (m, degrees clockwise)."""
+        x0, y0, z0, yaw0 = self.start
+        rx, ry = rotate_cw(local.x, local.y, yaw0)
+        return (x0 + rx / 100.0, y0 + ry / 100.0, z0 + local.z / 100.0, yaw0 + local.yaw)
+
+    def state(self, now: float) -> TelloState:
+        """Advance to ``now``, log the true pose and return the state the drone reports."""
+        self._advance(now)
+        motion = self.segment.at(now)
+        nominal = motion.pose
+        true = self.true.pose(nominal)
+        airborne = self.motors_on and true.z > 0.0
+        self.truth.append((now, *self.room_pose(true), *self.room_pose(nominal), airborne))
+        noise = self.sensors
+        forward, left = frame_to_body(nominal.yaw, motion.accel[0], motion.accel[1])
+        up = motion.accel[2]
+        gx, gy, gz = (1000.0 * forward / G_CM_S2, -1000.0 * left / G_CM_S2, -1000.0 * (1.0 + up / G_CM_S2))
+        if noise.accel_noise:
+            n = self.rng.normal(0.0, noise.accel_noise, 3)
+            gx, gy, gz = gx + float(n[0]), gy + float(n[1]), gz + float(n[2])
+        vx, vy, vz = sdk_velocity(*motion.velocity)
+        baro = noise.baro_base + true.z / 100.0
+        if noise.baro_noise:
+            baro += float(self.rng.normal(0.0, noise.baro_noise))
+        warm = 1.0 - math.exp(-self.motor_time / 400.0)
+        templ = int(55 + 25 * warm)
+        pads = (-1, -100) if self.mission_pads else (-2, -200)
+        yaw = round(nominal.yaw)
+        yaw = (yaw + 180) % 360 - 180
+        return TelloState(
+            pitch=round(-math.degrees(math.atan2(forward, G_CM_S2))),
+            roll=round(math.degrees(math.atan2(-left, G_CM_S2))),
+            yaw=yaw, vgx=vx, vgy=vy, vgz=vz, templ=templ, temph=templ + 3,
+            tof=self._tof(true.z), h=round(true.z / 10.0) * 10 if airborne else 0,
+            bat=int(self.battery), baro=round(baro, 2), time=int(self.motor_time),
+            agx=round(gx, 2), agy=round(gy, 2), agz=round(gz, 2),
+            mid=pads[0], x=pads[1], y=pads[1], z=pads[1], mpry=(0, 0, 0),
+        )
