@@ -165,7 +165,7 @@ class FlightLimits:
         ------
         InvalidInputError
             The voxel is smaller than the smallest move, or the room is too low for the
-            take-off height or the minimum height.
+            take-off height (and so for the minimum height, which is not above it).
         """
         self.check_voxel_size(voxel_size)
         centre = lambda k: (k + 0.5) * voxel_size  # height of a layer's centre [m]
@@ -178,10 +178,6 @@ class FlightLimits:
             raise InvalidInputError(
                 f"flight limits {self.name!r}: the take-off height {self.takeoff_height_m} m needs layer {takeoff} "
                 f"(centre {centre(takeoff):g} m) but {room} and the highest usable layer is {high}")
-        if low > high:
-            raise InvalidInputError(
-                f"flight limits {self.name!r}: the minimum height {self.min_height_m} m needs layer {low} "
-                f"but {room} and the highest usable layer is {high}")
         return LayerBand(takeoff_layer=takeoff, min_layer=low, max_layer=high, n_layers=n_layers)
 
     def separation_voxels(self, voxel_size: float) -> tuple[int, int]:

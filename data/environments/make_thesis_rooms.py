@@ -17,7 +17,7 @@ import json
 from pathlib import Path
 
 from uavplan.data import shared_path
-from uavplan.world.rooms import FORMAT
+from uavplan.world.rooms import FORMAT, compact_json
 
 HERE = Path(__file__).resolve().parent
 
@@ -52,7 +52,7 @@ def main() -> None:
     rooms = json.loads(shared_path("data", "thesis-environments.json").read_text())["rooms"]
     for number, room in enumerate(rooms, start=1):
         out = HERE / f"thesis-{number}.json"
-        out.write_text(json.dumps(thesis_room(room, number), indent=1) + "\n")
+        out.write_text(compact_json(thesis_room(room, number)) + "\n")
         print("wrote", out)
 
 

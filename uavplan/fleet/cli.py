@@ -11,11 +11,11 @@ import sys
 
 from uavplan.constraints import PRESETS, get_limits
 from uavplan.errors import InvalidInputError
-from uavplan.fleet.plan_file import dumps, plan_to_dict, write_plan
+from uavplan.fleet.plan_file import plan_to_dict, write_plan
 from uavplan.fleet.planner import plan_fleet
 from uavplan.fleet.report import PlanReport
 from uavplan.search.voxel import ENGINES
-from uavplan.world.rooms import Room
+from uavplan.world.rooms import Room, compact_json
 
 EXIT_OK, EXIT_INVALID, EXIT_SOME_FAILED = 0, 2, 3
 
@@ -48,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         write_plan(report, args.out, room_file=args.room)
     if args.json:
-        print(dumps(plan_to_dict(report, room_file=args.room)))
+        print(compact_json(plan_to_dict(report, room_file=args.room)))
     else:
         print(format_report(report))
         if args.out:

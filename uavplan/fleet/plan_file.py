@@ -35,13 +35,12 @@ only): ``{"connectivity", "baseline_connectivity", "length_m", "baseline_length_
 from __future__ import annotations
 
 import hashlib
-import json
-import re
 from pathlib import Path
 
 from uavplan import __version__
 from uavplan.errors import MapFormatError
 from uavplan.fleet.report import PlanReport
+from uavplan.world.rooms import compact_json
 from uavplan.world.voxel_map import check_format, read_json
 
 FORMAT = "uavplan.plan"
@@ -93,14 +92,7 @@ def plan_to_dict(report: PlanReport, room_file: str | Path | None = None) -> dic
 
 def write_plan(report: PlanReport, path: str | Path, room_file: str | Path | None = None) -> None:
     """Write the plan file."""
-    Path(path).write_text(dumps(plan_to_dict(report, room_file)) + "\n")
-
-
-def dumps(data: dict) -> str:
-    """JSON with one line per voxel or waypoint (short lists of numbers stay on one line)."""
-    text = json.dumps(data, indent=1)
-    return re.sub(r"\[\s*(-?[\d.e+-]+(?:,\s*-?[\d.e+-]+)*)\s*\]",
-                  lambda m: "[" + ", ".join(x.strip() for x in m.group(1).split(",")) + "]", text)
+    Path(path).write_text(compact_json(plan_to_dict(report, room_file)) + "\n")
 
 
 def read_plan(path: str | Path) -> dict:

@@ -92,7 +92,7 @@ def plan_fleet(voxel_map: Any, drones: Iterable[Any], limits: FlightLimits | str
 
     best = _plan_in_order(voxel_map, by_id, base, limits, band, engine)
     tried = 1
-    if try_orders and not best.all_planned:
+    if try_orders and best.order_dependent_failures():
         rng = np.random.default_rng(seed)
         for candidate in candidate_orders(base, best.order_dependent_failures(), try_orders, rng):
             attempt = _plan_in_order(voxel_map, by_id, candidate, limits, band, engine)

@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -142,7 +143,7 @@ class Room:
     def save(self, path: str | Path) -> None:
         """Write the room file; a mesh reference is rewritten relative to the new file."""
         path = Path(path)
-        Path(path).write_text(json.dumps(self.to_dict(base_dir=path.parent), indent=1) + "\n")
+        Path(path).write_text(compact_json(self.to_dict(base_dir=path.parent)) + "\n")
 
     def to_dict(self, base_dir: str | Path | None = None) -> dict:
         obstacles = dict(self.obstacles)
@@ -197,6 +198,21 @@ class Room:
             resolved["mesh"] = {**resolved["mesh"], "file": str(_mesh_path(resolved["mesh"], base_dir))}
         return cls(name, VoxelMap(blocked, voxel, origin, name), tasks, data.get("description", ""), resolved,
                    data.get("reference", {}), source)
+
+
+def compact_json(data: Any) -> str:
+    """JSON with one line per object member, short lists of numbers on one line (voxels, points).
+
+    >>> print(compact_json({"voxels": [[1, 2, 3]]}))
+    {
+     "voxels": [
+      [1, 2, 3]
+     ]
+    }
+    """
+    text = json.dumps(data, indent=1)
+    return re.sub(r"\[\s*(-?[\d.eE+-]+(?:,\s*-?[\d.eE+-]+)*)\s*\]",
+                  lambda m: "[" + ", ".join(x.strip() for x in m.group(1).split(",")) + "]", text)
 
 
 def check_unique_ids(drones: Sequence[DroneTask], source: str | None = None) -> None:

@@ -156,17 +156,28 @@ class VoxelMap:
     def inflate(self, metres: float) -> VoxelMap:
         """Grow the obstacles so that every free voxel centre keeps ``metres`` of clearance.
 
-        A voxel stays free when, along at least one axis, its centre is at least
-        ``metres`` away from every occupied voxel's box (the clearance is a box, like the
-        drone's safety cube). Occupied voxels ``d`` voxels away along an axis leave a gap
-        of ``(d - 0.5) * voxel_size`` to the centre, so the box grows by
-        ``ceil(metres / voxel_size + 0.5) - 1`` voxels. With 0.5 m voxels a 0.25 m
+        A voxel stays free when, for every occupied voxel, its centre is at least
+        ``metres`` away from that voxel's box along at least one axis (the clearance is a
+        box, like the drone's safety cube). An occupied voxel ``d`` voxels away along an
+        axis leaves a gap of ``(d - 0.5) * voxel_size`` to the centre, so the obstacles
+        grow by ``ceil(metres / voxel_size + 0.5) - 1`` voxels along each axis. With 0.5 m voxels a 0.25 m
         clearance (half the Tello's safety cube) changes nothing.
         """
         if not (math.isfinite(metres) and metres >= 0):
             raise InvalidInputError(f"inflate: metres must be a non-negative number, got {metres!r}")
         r = max(0, math.ceil(metres / self.voxel_size + 0.5 - _EPS) - 1)
         return self.with_blocked(box_dilate(self.blocked, (r, r, r)))
+
+    def refine(self, factor: int) -> VoxelMap:
+        """The same room in voxels ``factor`` times smaller along each axis (each voxel split in ``factor**3``).
+
+        >>> VoxelMap.from_voxels((2, 1, 1), [(1, 0, 0)], 0.5).refine(2).blocked[:, 0, 0].tolist()
+        [False, False, True, True]
+        """
+        if not isinstance(factor, int) or factor < 1:
+            raise InvalidInputError(f"refine: factor must be a positive integer, got {factor!r}")
+        fine = self.blocked.repeat(factor, 0).repeat(factor, 1).repeat(factor, 2)
+        return VoxelMap(fine, self.voxel_size / factor, self.origin, self.name)
 
     def with_blocked(self, blocked: np.ndarray, name: str | None = None) -> VoxelMap:
         """The same room geometry with another occupancy array."""
