@@ -175,8 +175,7 @@ class Segment:
         if self.kind == "hold":
             return Motion(s0)
         if self.kind == "fall":
-            dt = min(dt, self.duration)
-            z = max(0.0, s0.z - 0.5 * G_CM_S2 * dt * dt)
+            z = max(0.0, s0.z - 0.5 * G_CM_S2 * dt * dt) if dt < self.duration else 0.0
             if z <= 0.0:
                 return Motion(Pose(s0.x, s0.y, 0.0, s0.yaw))
             return Motion(Pose(s0.x, s0.y, z, s0.yaw), (0.0, 0.0, -G_CM_S2 * dt), (0.0, 0.0, -G_CM_S2))

@@ -142,6 +142,11 @@ class EmulatedDrone:
         """Motors on (taking off, flying or landing)."""
         return self.motors_on
 
+    @property
+    def battery_percent(self) -> int:
+        """The charge as the drone reports it: whole percent, rounded up (a full battery reads 100)."""
+        return math.ceil(self.battery - 1e-9)
+
     def nominal(self, t: float | None = None) -> Motion:
         """The nominal motion at ``t`` (default: the last time the drone was advanced to)."""
         return self.segment.at(self._t if t is None else t)
@@ -352,7 +357,7 @@ class EmulatedDrone:
     def _read(self, name: str, now: float) -> str:
         pose = self.true.pose(self.segment.at(now).pose)
         values = {
-            "battery?": lambda: f"{int(self.battery)}",
+            "battery?": lambda: f"{self.battery_percent}",
             "speed?": lambda: f"{self.speed:.1f}",
             "time?": lambda: f"{int(self.motor_time)}s",
             "wifi?": lambda: "90",
@@ -404,7 +409,7 @@ class EmulatedDrone:
             roll=round(math.degrees(math.atan2(-left, G_CM_S2))),
             yaw=yaw, vgx=vx, vgy=vy, vgz=vz, templ=templ, temph=templ + 3,
             tof=self._tof(true.z), h=round(true.z / 10.0) * 10 if airborne else 0,
-            bat=int(self.battery), baro=round(baro, 2), time=int(self.motor_time),
+            bat=self.battery_percent, baro=round(baro, 2), time=int(self.motor_time),
             agx=round(gx, 2), agy=round(gy, 2), agz=round(gz, 2),
             mid=pads[0], x=pads[1], y=pads[1], z=pads[1], mpry=(0, 0, 0),
         )
