@@ -1,0 +1,203 @@
+"""Dead reckoning: the drone's position estimated from its state stream alone.
+
+A Tello has no absolute position (Reibán 2021, section IV: the mission pads were not
+used). Its state string gives its ground velocity ``vgx, vgy`` [dm/s], its ``yaw``
+[degrees, clockwise] and its height ``tof``/``h`` [cm]; the thesis's supervisor turned
+them into the odometry it plotted and saved (Fig. 54–55, 69–71). Here:
+
+Method
+------
+* **Velocity frame.** With the real drone's sign convention (``vgx`` is negative when
+  flying forward, see :mod:`uavplan.tello.protocol.state`) the horizontal velocity is
+  ``forward = -10 vgx``, ``left = 10 vgy`` [cm/s]. By default (``velocity_frame="takeoff"``)
+  these are read in the frame fixed at take-off, as the emulator writes them; with
+  ``"body"`` they are read in the body frame and first turned by the reported ``yaw``
+  (some firmware reports body-frame velocities). Either way the result is then turned
+  by the pad's heading in the room (``start`` yaw, clockwise) into the room frame.
+* **Integration** over the *receive* times ``t`` with the trapezoid rule:
+  ``p_i = p_(i-1) + (v_(i-1) + v_i) / 2 · (t_i - t_(i-1))``, from the take-off pad
+  (``start`` x, y). A line whose time does not advance is not integrated. Across a gap
+  (a silent drone) the trapezoid bridges the two velocities it has: the estimate goes on,
+  no rows are invented.
+* **Height** is absolute, not integrated: ``tof`` when it is valid (10 < tof < 6553 cm),
+  else ``h`` [cm], plus the pad's height.
+
+Known error growth
+------------------
+* The drone reports the velocity *it believes* it flies (its own vision positioning
+  system). Whatever that system gets wrong is invisible here: a heading error turns the
+  whole rest of the flight (lateral error ∝ distance flown × heading error), a scale
+  error of the optical flow stretches every move (error ∝ distance), and random slip
+  adds a random walk (error ∝ √time). The horizontal error of the estimate therefore
+  **grows with the distance flown**; on the emulator the drift model
+  (:class:`uavplan.tello.emulator.Drift`) injects exactly these three kinds.
+* ``vgx, vgy`` are whole dm/s (10 cm/s steps): at a cruise speed that is a multiple of
+  10 cm/s only the acceleration ramps are quantised, a few centimetres per move that
+  largely cancel between acceleration and braking.
+* Sampling at about 10 Hz with jittered receive times adds a small error per move; it
+  does not accumulate beyond a few centimetres per move.
+* The height does not drift: its error is the ``tof`` resolution (1 cm; ``h`` is in dm
+  steps) and any slope of the floor.
+
+>>> odo = Odometer(start=(1.0, 2.0, 0.0, 0.0))
+>>> odo.update(0.0, vgx=-5, vgy=0, yaw=0, tof=80, h=80)
+(1.0, 2.0, 0.8)
+>>> odo.update(2.0, vgx=-5, vgy=0, yaw=0, tof=80, h=80)   # 2 s forward at 50 cm/s
+(2.0, 2.0, 0.8)
+>>> Odometer(start=(0.0, 0.0, 0.0, 90.0)).room_velocity(-5, 0, 0)  # pad facing clockwise 90°: forward is -y
+(0.0, -0.5)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from uavplan.errors import InvalidInputError
+from uavplan.tello.kinematics import body_to_frame
+
+VELOCITY_FRAMES = ("takeoff", "body")
+TOF_GROUND, TOF_INVALID = 10, 6553
+
+Start = tuple[float, float, float, float]
+
+
+def height_cm(tof: int, h: int) -> int:
+    """Height above the floor [cm]: ``tof`` when valid, else ``h``.
+
+    >>> height_cm(80, 80), height_cm(10, 0), height_cm(6553, 790)
+    (80, 0, 790)
+    """
+    return int(tof) if TOF_GROUND < tof < TOF_INVALID else int(h)
+
+
+def check_start(start: Sequence[float], what: str = "start") -> Start:
+    """``(x, y, z, yaw)`` [m, m, m, degrees] from 3 or 4 numbers (yaw 0 by default)."""
+    values = [float(v) for v in start]
+    if len(values) == 3:
+        values.append(0.0)
+    if len(values) != 4 or not all(np.isfinite(values)):
+        raise InvalidInputError(f"{what}: expected (x, y, z[, yaw]) as finite numbers, got {start!r}")
+    return tuple(values)  # type: ignore[return-value]
+
+
+class Odometer:
+    """Dead reckoning of one drone, one state line at a time (see the module notes).
+
+    Parameters
+    ----------
+    start : (x, y, z[, yaw])
+        The take-off pad in the room [m] and the drone's heading on it [degrees,
+        clockwise from the room's x axis].
+    velocity_frame : {"takeoff", "body"}
+        The frame ``vgx, vgy`` are read in.
+    """
+
+    def __init__(self, start: Sequence[float] = (0.0, 0.0, 0.0, 0.0), velocity_frame: str = "takeoff") -> None:
+        if velocity_frame not in VELOCITY_FRAMES:
+            raise InvalidInputError(f"velocity_frame must be one of {VELOCITY_FRAMES}, got {velocity_frame!r}")
+        self.start = check_start(start)
+        self.velocity_frame = velocity_frame
+        self.x, self.y = self.start[0], self.start[1]
+        self._t: float | None = None
+        self._v = (0.0, 0.0)
+
+    def room_velocity(self, vgx: float, vgy: float, yaw: float) -> tuple[float, float]:
+        """The horizontal velocity in the room frame [m/s] of one state line."""
+        forward, left = -0.1 * vgx, 0.1 * vgy
+        if self.velocity_frame == "body":
+            forward, left = body_to_frame(yaw, forward, left)
+        vx, vy = body_to_frame(self.start[3], forward, left)
+        return (round(vx, 12) + 0.0, round(vy, 12) + 0.0)
+
+    def update(self, t: float, *, vgx: float, vgy: float, yaw: float, tof: int, h: int) -> tuple[float, float, float]:
+        """Take one state line received at ``t`` [s]; the estimated position [m]."""
+        v = self.room_velocity(vgx, vgy, yaw)
+        if self._t is not None and t > self._t:
+            dt = t - self._t
+            self.x += 0.5 * (self._v[0] + v[0]) * dt
+            self.y += 0.5 * (self._v[1] + v[1]) * dt
+        if self._t is None or t > self._t:
+            self._t, self._v = t, v
+        return (self.x, self.y, self.start[2] + height_cm(tof, h) / 100.0)
+
+
+def estimate_positions(frame: Any, starts: Mapping[str, Sequence[float]] | None = None,
+                       velocity_frame: str = "takeoff") -> Any:
+    """The frame with ``x, y, z`` [m] estimated for every drone from its own rows.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        A telemetry frame (:mod:`uavplan.telemetry.schema`); rows of each drone in time order.
+    starts : mapping drone id (text) -> (x, y, z[, yaw]), optional
+        Take-off pads in the room; a drone not listed starts at the origin facing +x.
+    velocity_frame : {"takeoff", "body"}
+    """
+    out = frame.copy()
+    starts = {str(k): v for k, v in (starts or {}).items()}
+    xyz = np.full((len(out), 3), np.nan)
+    for drone, rows in out.groupby("drone", sort=False).indices.items():
+        odo = Odometer(starts.get(str(drone), (0.0, 0.0, 0.0, 0.0)), velocity_frame)
+        part = out.iloc[rows]
+        cols = [part[c].to_numpy() for c in ("t", "vgx", "vgy", "yaw", "tof", "h")]
+        for i, (t, vgx, vgy, yaw, tof, h) in zip(rows, zip(*cols)):
+            xyz[i] = odo.update(float(t), vgx=vgx, vgy=vgy, yaw=yaw, tof=int(tof), h=int(h))
+    out["x"], out["y"], out["z"] = xyz[:, 0], xyz[:, 1], xyz[:, 2]
+    return out
+
+
+def odometry_error(frame: Any) -> Any:
+    """Error of the estimate against the true pose, with the true distance flown so far.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        A telemetry frame with ``x_true, y_true, z_true`` (an emulated flight).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``drone, t, distance`` (true path length flown up to the row [m]), ``ex, ey, ez``
+        (estimate minus truth [m]), ``horizontal`` and ``error`` (norms [m]); rows
+        without a true pose are left out.
+    """
+    import pandas as pd
+
+    parts = []
+    for drone, part in frame.groupby("drone", sort=False):
+        part = part.dropna(subset=["x_true", "y_true", "z_true"])
+        if part.empty:
+            continue
+        true = part[["x_true", "y_true", "z_true"]].to_numpy()
+        est = part[["x", "y", "z"]].to_numpy()
+        steps = np.linalg.norm(np.diff(true, axis=0), axis=1)
+        e = est - true
+        parts.append(pd.DataFrame({
+            "drone": drone, "t": part["t"].to_numpy(),
+            "distance": np.concatenate([[0.0], np.cumsum(steps)]),
+            "ex": e[:, 0], "ey": e[:, 1], "ez": e[:, 2],
+            "horizontal": np.hypot(e[:, 0], e[:, 1]), "error": np.linalg.norm(e, axis=1),
+        }))
+    columns = ["drone", "t", "distance", "ex", "ey", "ez", "horizontal", "error"]
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=columns)
+
+
+def error_growth(errors: Any) -> Any:
+    """Per drone: final distance [m], final and largest error [m], and the error per metre flown.
+
+    ``per_metre`` is the least-squares slope of the horizontal error against the
+    distance flown, through the origin [m/m]; with drift on it is the rate the error
+    grows at, without drift it stays near zero.
+    """
+    import pandas as pd
+
+    rows = []
+    for drone, part in errors.groupby("drone", sort=False):
+        d, e = part["distance"].to_numpy(), part["horizontal"].to_numpy()
+        slope = float(d @ e / (d @ d)) if d @ d > 0 else float("nan")
+        rows.append({"drone": drone, "distance_m": float(d[-1]), "final_error_m": float(part["error"].iloc[-1]),
+                     "max_error_m": float(part["error"].max()), "per_metre": slope})
+    return pd.DataFrame(rows, columns=["drone", "distance_m", "final_error_m", "max_error_m", "per_metre"])

@@ -1,0 +1,169 @@
+"""A flight flown offline by the emulator's drone model: a state stream without sockets.
+
+:func:`simulate_flight` sends a list of SDK commands to one
+:class:`~uavplan.tello.emulator.EmulatedDrone` in emulated time, each command as soon
+as the reply to the one before it is due (plus ``pause``), and collects the state line
+it would send at every tick (about 10 Hz) together with its true pose. No UDP, no
+threads, no wall clock: the stream is exactly reproducible for a seed, which makes it the
+ground truth for testing odometry and analysis, and, with drift off, the timing model of
+a mission (the nominal motion the drone flies for its commands, Reibán 2021, Fig. 53).
+
+>>> flight = simulate_flight(["takeoff", "forward 100", "land"], seed=1)
+>>> [round(t, 2) for _, t in flight.sent][:2], flight.replies[-1][2]
+([0.0, 0.05], 'ok')
+>>> round(float(flight.truth["x"][-1]), 6), flight.records[0].host
+(1.0, '127.0.0.11')
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from uavplan.errors import InvalidInputError
+from uavplan.tello.emulator import TRUTH_COLUMNS, Drift, EmulatedDrone, FaultConfig, FaultInjector, Sensors
+from uavplan.tello.envelope import FlightEnvelope
+from uavplan.tello.protocol.state import format_state
+from uavplan.tello.state_receiver import StateRecord
+
+#: sensors without noise, for exact streams
+QUIET = Sensors(accel_noise=0.0, baro_noise=0.0)
+
+
+@dataclass(frozen=True)
+class SimulatedFlight:
+    """What :func:`simulate_flight` returns.
+
+    Attributes
+    ----------
+    records : list of StateRecord
+        The state lines as a receiver would hand them over (``monotonic`` = emulated time
+        + ``t0``, ``wall`` = ``wall0`` + emulated time); none during a silent interval.
+    truth : dict of numpy arrays
+        The true pose at every tick (:data:`~uavplan.tello.emulator.TRUTH_COLUMNS`, room
+        frame, m and degrees), ``monotonic`` added; ticks of silent intervals included.
+    sent : list of (command, t)
+        Every command and when it was sent [emulated s] (``command`` first, at 0).
+    replies : list of (command, t, text)
+        Every reply and when it was due [emulated s].
+    """
+
+    records: list
+    truth: dict
+    sent: list
+    replies: list
+
+    @property
+    def end_time(self) -> float:
+        """When the reply to the last command was due [emulated s]."""
+        return self.replies[-1][1] if self.replies else 0.0
+
+
+def simulate_flight(commands: Sequence[str], *, start: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
+                    drift: Drift | None = None, seed: int | None = 0, rate: float = 10.0, jitter: float = 0.0,
+                    pause: float = 0.0, silent: Sequence[tuple[float, float]] = (), host: str = "127.0.0.11",
+                    t0: float = 0.0, wall0: float = 1.6e9, tail: float = 1.0, sensors: Sensors | None = QUIET,
+                    envelope: FlightEnvelope | None = None, max_time: float = 3600.0) -> SimulatedFlight:
+    """Fly ``commands`` (after ``command``) on an emulated drone, offline.
+
+    Parameters
+    ----------
+    commands : sequence of str
+        SDK commands, e.g. ``["takeoff", "up 45", "forward 250", "land"]``.
+    start : (x, y, z, yaw)
+        The pad in the room [m, degrees clockwise].
+    drift : Drift, optional
+        Drift of the true pose (none: exact).
+    seed : int or None
+        Seeds the drone's generator (latency, noise, drift, jitter).
+    rate : float
+        State lines per emulated second.
+    jitter : float
+        Relative jitter of the tick interval (0.2 = ±20 %).
+    pause : float
+        Time between a reply and the next command [s] (an executor's reaction).
+    silent : sequence of (from, to)
+        Emulated intervals in which the drone's lines are lost (its true pose still ticks).
+    host, t0, wall0
+        Sender IP, and the monotonic and wall readings of emulated time 0.
+    tail : float
+        Emulated seconds of state after the last reply.
+    sensors : Sensors
+        Noise of the accelerations and barometer (none by default).
+
+    Raises
+    ------
+    InvalidInputError
+        A command is refused by the drone (its reply is not ``ok``), or the flight does
+        not end within ``max_time``.
+    """
+    if not rate > 0 or not 0 <= jitter < 1:
+        raise InvalidInputError("simulate_flight: rate must be > 0 and jitter in [0, 1)")
+    rng = np.random.default_rng(seed)
+    drone = EmulatedDrone(0, rng, FaultInjector(FaultConfig(), np.random.default_rng(0)), envelope=envelope,
+                          drift=drift, start=tuple(start), sensors=sensors or Sensors())
+    queue = ["command", *commands]
+    sent: list[tuple[str, float]] = []
+    replies: list[tuple[str, float, str]] = []
+    records: list[StateRecord] = []
+    pending: list = []
+    awaited: int | None = None
+    send_at: float | None = 0.0
+    tick, step, ticks = 0.0, 1.0 / rate, 0
+    end: float | None = None
+
+    def send(t: float) -> None:
+        nonlocal awaited, send_at
+        text = queue[len(sent)]
+        pending.extend(drone.receive(text, t))
+        sent.append((text, t))
+        awaited, send_at = drone.commands[-1][0], None
+
+    while end is None or tick <= end + tail:
+        if tick > max_time:
+            raise InvalidInputError(f"simulate_flight: no end after {max_time} s (last command {sent[-1][0]!r})")
+        # everything that happens before the next tick, in time order
+        while True:
+            if send_at is not None and send_at <= tick:
+                drone.poll(send_at)
+                send(send_at)
+                continue
+            due = [o for o in pending if o.seq == awaited]
+            if due and due[0].at <= tick:
+                reply = due[0]
+                pending.remove(reply)
+                pending.extend(drone.poll(reply.at))
+                replies.append((reply.command, reply.at, reply.text))
+                if reply.text != "ok":
+                    raise InvalidInputError(
+                        f"simulate_flight: {reply.command!r} got {reply.text!r} at {reply.at:.2f} s")
+                awaited = None
+                if len(sent) < len(queue):
+                    send_at = reply.at + pause
+                else:
+                    end = reply.at
+                continue
+            event = drone.next_event_time()
+            if not due and event is not None and event <= tick:
+                pending.extend(drone.poll(event))
+                continue
+            break
+        state = drone.state(tick)
+        if not any(a <= tick < b for a, b in silent):
+            records.append(StateRecord(host, t0 + tick, wall0 + tick, format_state(state).rstrip("\r\n"), state))
+        ticks += 1
+        tick = tick + step * (1.0 + jitter * float(rng.uniform(-1.0, 1.0))) if jitter else ticks * step
+    truth = {name: np.array([row[i] for row in drone.truth], dtype=float) for i, name in enumerate(TRUTH_COLUMNS)}
+    truth["airborne"] = truth["airborne"].astype(bool)
+    truth["monotonic"] = t0 + truth["t"]
+    return SimulatedFlight(records, truth, sent, replies)
+
+
+def duration_of(flight: SimulatedFlight) -> float:
+    """Emulated seconds from the first command after ``command`` to the last reply."""
+    if len(flight.sent) < 2:
+        return 0.0
+    return flight.end_time - flight.sent[1][1] if math.isfinite(flight.end_time) else math.nan
