@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -49,12 +50,31 @@ class SimulatedFlight:
         Every command and when it was sent [emulated s] (``command`` first, at 0).
     replies : list of (command, t, text)
         Every reply and when it was due [emulated s].
+    segments : list of Segment
+        The nominal motion, piece by piece in time order (:mod:`uavplan.tello.kinematics`).
+    drone : EmulatedDrone
+        The drone that flew (for its frame: :meth:`~EmulatedDrone.room_pose`).
     """
 
     records: list
     truth: dict
     sent: list
     replies: list
+    segments: list = field(default_factory=list, repr=False)
+    drone: Any = field(default=None, repr=False)
+
+    def nominal(self, times: Sequence[float]) -> np.ndarray:
+        """The nominal position [m, room frame] at emulated ``times``, exactly (no interpolation).
+
+        Before the first segment the drone is on its pad; after the last it stays where it ended.
+        """
+        times = np.atleast_1d(np.asarray(times, dtype=float))
+        starts = np.array([seg.t0 for seg in self.segments])
+        idx = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(starts) - 1)
+        out = np.empty((len(times), 3))
+        for n, (i, t) in enumerate(zip(idx, times)):
+            out[n] = self.drone.room_pose(self.segments[i].at(float(t)).pose)[:3]
+        return out
 
     @property
     def end_time(self) -> float:
@@ -66,7 +86,8 @@ def simulate_flight(commands: Sequence[str], *, start: Sequence[float] = (0.0, 0
                     drift: Drift | None = None, seed: int | None = 0, rate: float = 10.0, jitter: float = 0.0,
                     pause: float = 0.0, silent: Sequence[tuple[float, float]] = (), host: str = "127.0.0.11",
                     t0: float = 0.0, wall0: float = 1.6e9, tail: float = 1.0, sensors: Sensors | None = QUIET,
-                    envelope: FlightEnvelope | None = None, max_time: float = 3600.0) -> SimulatedFlight:
+                    envelope: FlightEnvelope | None = None, send_times: Sequence[float] | None = None,
+                    max_time: float = 3600.0) -> SimulatedFlight:
     """Fly ``commands`` (after ``command``) on an emulated drone, offline.
 
     Parameters
@@ -93,6 +114,12 @@ def simulate_flight(commands: Sequence[str], *, start: Sequence[float] = (0.0, 0
         Emulated seconds of state after the last reply.
     sensors : Sensors
         Noise of the accelerations and barometer (none by default).
+    envelope : FlightEnvelope, optional
+        The drone's timings (its ``latency`` is the reply latency).
+    send_times : sequence of float, optional
+        When each command was sent [emulated s], ``command`` first (one more than
+        ``commands``): a recorded flight replayed on its own clock. A command is sent at
+        its time, or when the reply before it is due if that is later.
 
     Raises
     ------
@@ -106,20 +133,31 @@ def simulate_flight(commands: Sequence[str], *, start: Sequence[float] = (0.0, 0
     drone = EmulatedDrone(0, rng, FaultInjector(FaultConfig(), np.random.default_rng(0)), envelope=envelope,
                           drift=drift, start=tuple(start), sensors=sensors or Sensors())
     queue = ["command", *commands]
+    if send_times is not None and len(send_times) != len(queue):
+        raise InvalidInputError(f"simulate_flight: {len(send_times)} send times for {len(queue)} commands "
+                                "(count `command` too)")
+    segments = [drone.segment]
     sent: list[tuple[str, float]] = []
     replies: list[tuple[str, float, str]] = []
     records: list[StateRecord] = []
     pending: list = []
     awaited: int | None = None
-    send_at: float | None = 0.0
+    send_at: float | None = 0.0 if send_times is None else float(send_times[0])
     tick, step, ticks = 0.0, 1.0 / rate, 0
     end: float | None = None
 
+    def advance(t: float) -> None:  # the drone to time t, keeping its replies and its motion
+        pending.extend(drone.poll(t))
+        if drone.segment is not segments[-1]:
+            segments.append(drone.segment)
+
     def send(t: float) -> None:
         nonlocal awaited, send_at
+        advance(t)
         text = queue[len(sent)]
         pending.extend(drone.receive(text, t))
         sent.append((text, t))
+        advance(t)
         awaited, send_at = drone.commands[-1][0], None
 
     while end is None or tick <= end + tail:
@@ -128,30 +166,30 @@ def simulate_flight(commands: Sequence[str], *, start: Sequence[float] = (0.0, 0
         # everything that happens before the next tick, in time order
         while True:
             if send_at is not None and send_at <= tick:
-                drone.poll(send_at)
                 send(send_at)
                 continue
             due = [o for o in pending if o.seq == awaited]
             if due and due[0].at <= tick:
                 reply = due[0]
                 pending.remove(reply)
-                pending.extend(drone.poll(reply.at))
+                advance(reply.at)
                 replies.append((reply.command, reply.at, reply.text))
                 if reply.text != "ok":
                     raise InvalidInputError(
                         f"simulate_flight: {reply.command!r} got {reply.text!r} at {reply.at:.2f} s")
                 awaited = None
                 if len(sent) < len(queue):
-                    send_at = reply.at + pause
+                    send_at = reply.at + pause if send_times is None else max(float(send_times[len(sent)]), reply.at)
                 else:
                     end = reply.at
                 continue
             event = drone.next_event_time()
-            if not due and event is not None and event <= tick:
-                pending.extend(drone.poll(event))
+            if event is not None and event <= tick:
+                advance(event)
                 continue
             break
         state = drone.state(tick)
+        advance(tick)
         if not any(a <= tick < b for a, b in silent):
             records.append(StateRecord(host, t0 + tick, wall0 + tick, format_state(state).rstrip("\r\n"), state))
         ticks += 1
@@ -159,7 +197,7 @@ def simulate_flight(commands: Sequence[str], *, start: Sequence[float] = (0.0, 0
     truth = {name: np.array([row[i] for row in drone.truth], dtype=float) for i, name in enumerate(TRUTH_COLUMNS)}
     truth["airborne"] = truth["airborne"].astype(bool)
     truth["monotonic"] = t0 + truth["t"]
-    return SimulatedFlight(records, truth, sent, replies)
+    return SimulatedFlight(records, truth, sent, replies, segments, drone)
 
 
 def duration_of(flight: SimulatedFlight) -> float:
