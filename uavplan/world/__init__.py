@@ -1,6 +1,13 @@
 """Maps of the world: 2D occupancy grids, polygon rooms, 3D voxel rooms, and file loaders."""
 
 from uavplan.world.movingai import Scenario, load_map, load_scen
+from uavplan.world.movingai3d import VoxelScenario, load_3dmap, load_3dscen
 from uavplan.world.occupancy_grid import OccupancyGrid
+from uavplan.world.polygon_map import PolygonError, PolygonMap
+from uavplan.world.rooms import DroneTask, Room
+from uavplan.world.voxel_map import VoxelMap
 
-__all__ = ["OccupancyGrid", "Scenario", "load_map", "load_scen"]
+__all__ = [
+    "DroneTask", "OccupancyGrid", "PolygonError", "PolygonMap", "Room", "Scenario", "VoxelMap",
+    "VoxelScenario", "load_3dmap", "load_3dscen", "load_map", "load_scen",
+]
