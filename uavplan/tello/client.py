@@ -74,9 +74,9 @@ class TimeoutPolicy:
         Take-off (3.9–6.3 s on real drones).
     motion_factor, motion_margin : float
         Other motions wait ``expected duration × factor + margin``.
-    min_wall : float
-        Never wait less than this many *wall* seconds (a busy machine must not turn a
-        fast emulator into timeouts).
+    wall_slack : float
+        *Wall* seconds added to every timeout and to the late window, so that a busy
+        machine does not turn a fast emulator (a high ``time_scale``) into timeouts.
     """
 
     quick: float = 1.0
@@ -84,7 +84,7 @@ class TimeoutPolicy:
     takeoff: float = 20.0
     motion_factor: float = 1.5
     motion_margin: float = 3.0
-    min_wall: float = 0.25
+    wall_slack: float = 0.25
 
     def for_command(self, command: Command, envelope: FlightEnvelope, speed: float,
                     height: float | None = None) -> float:
@@ -316,7 +316,7 @@ class Tello:
         if not self._slot.acquire(blocking=False):
             return
         command = build("battery?")
-        timeout = self.timebase.wall(self.timeouts.quick, floor=self.timeouts.min_wall)
+        timeout = self.timebase.wall(self.timeouts.quick) + self.timeouts.wall_slack
         ka = _Pending(command, now, timeout, 0.0, keepalive=True)
         with self._cv:
             self._pending = ka
@@ -355,8 +355,8 @@ class Tello:
 
     def _settle(self, command: Command) -> None:
         """Wait for a quiet gap after the last datagram, and for late replies after a timeout."""
-        gap = self.timebase.wall(self.command_gap, floor=0.01)
-        window = self.timebase.wall(self.late_window, floor=0.1)
+        gap = self.timebase.wall(self.command_gap, floor=0.02)
+        window = self.timebase.wall(self.late_window) + self.timeouts.wall_slack
         with self._cv:
             while True:
                 left = self._last_datagram + gap - time.monotonic()
@@ -414,7 +414,7 @@ class Tello:
             if not cmd.expects_reply:
                 return self._send_unanswered(cmd)
             wait = self._timeout_for(cmd) if timeout is None else float(timeout)
-            wall = self.timebase.wall(wait, floor=self.timeouts.min_wall)
+            wall = self.timebase.wall(wait) + self.timeouts.wall_slack
             earliest = self.timebase.wall(0.5 * self.envelope.min_duration(cmd))
             was_airborne = self.airborne
             if cmd.name == "takeoff":

@@ -455,10 +455,13 @@ class Emulator:
     def _send_reply(self, slot: _Slot, out: Outgoing, peer, fault: str | None) -> None:
         if peer is None:
             return
+        # logged before it leaves, so that whoever reads the log after the reply arrived finds it
+        record = ReplyRecord(out.seq, out.command, out.text, out.at, self.clock.now(), time.monotonic(), fault)
+        slot.replies.append(record)
         if self._sendto(slot, out.text.encode("ascii"), peer):
             slot.stats["replies_sent"] += 1
-            slot.replies.append(ReplyRecord(out.seq, out.command, out.text, out.at, self.clock.now(),
-                                            time.monotonic(), fault))
+        else:
+            slot.replies.remove(record)
 
     # ------------------------------------------------------------------ state
     def _tick(self, slot: _Slot) -> None:

@@ -6,7 +6,7 @@ occurrences (:meth:`FaultInjector.force`, for tests that inject one kind at a ti
 
 ==============  ==========================================================================
 ``reply_loss``  a reply is never sent
-``duplicate``   a reply is sent twice, ``duplicate_delay`` apart
+``duplicate``   a reply is sent twice, ``duplicate_delay`` apart (back to back by default)
 ``late``        a reply is sent ``late_delay`` after it is due
 ``reorder``     a reply is held back and sent just after the next one (or after
                 ``reorder_hold`` if no other reply comes)
@@ -57,7 +57,7 @@ class FaultConfig:
     not_joystick: float = 0.0
     no_imu: float = 0.0
     late_delay: float = 6.0
-    duplicate_delay: float = 0.02
+    duplicate_delay: float = 0.0
     reorder_hold: float = 30.0
     pause_duration: float = 2.0
 
