@@ -41,7 +41,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from uavplan.errors import InvalidInputError
-from uavplan.search import _kernel_numba as _k
+from uavplan.search import _kernel_loop as _k
 from uavplan.search.grid import GridGraph
 from uavplan.search.result import SearchResult
 
@@ -141,52 +141,45 @@ def _tie_margin() -> float:
     return float(getattr(_REFERENCE, "EPS", 0.0))
 
 
+def _unit_costs(name: str, connectivity: int) -> bool:
+    """Whether every g and h is an integer, so that the O(1) bucket queue applies."""
+    return connectivity in (4, 6) and name in ("manhattan", "zero")
+
+
 def _code(name: str) -> int:
     return _k.H_FACE if name == "face-diagonal" else HEURISTIC_CODES[name]
 
 
-class _Padded:
-    """The map with one blocked layer around it, flat, and the moves as flat index steps."""
+class _Moves:
+    """The map as a flat uint8 view (no copy when it is a C-ordered bool array) and the
+    moves of the connectivity as flat index steps, coordinate offsets, costs and masks."""
 
     def __init__(self, graph: GridGraph) -> None:
-        blocked = graph.blocked
+        blocked = np.ascontiguousarray(graph.blocked)
         self.ndim = blocked.ndim
-        inner = blocked if self.ndim == 3 else blocked[:, :, None]
-        pad = (1, 1, 1) if self.ndim == 3 else (1, 1, 0)
-        self.shape = tuple(n + 2 * p for n, p in zip(inner.shape, pad))
-        self.pad = np.array(pad, np.int64)
-        grid = np.ones(self.shape, np.uint8)
-        grid[pad[0] : self.shape[0] - pad[0], pad[1] : self.shape[1] - pad[1], pad[2] : self.shape[2] - pad[2]] = inner
-        self.blocked = grid.reshape(-1)
-        strides = np.array([self.shape[1] * self.shape[2], self.shape[2], 1], np.int64)
+        self.shape = blocked.shape + (1,) * (3 - self.ndim)
+        self.blocked = blocked.view(np.uint8).reshape(-1)
+        self.strides = np.array([self.shape[1] * self.shape[2], self.shape[2], 1], np.int64)
         moves = graph._moves
-        k = len(moves)
-        self.offset = np.zeros((k, 3), np.int64)
-        self.box = np.zeros((k, 6), np.int64)
-        self.n_box = np.zeros(k, np.int64)
-        self.cost = np.array([c for _o, c, _b in moves], np.float64)
-        for m, (o, _c, box) in enumerate(moves):
+        self.offset = np.zeros((len(moves), 3), np.int64)
+        for m, (o, _c, _box) in enumerate(moves):
             self.offset[m, : self.ndim] = o
-            for b, cell in enumerate(box):
-                self.box[m, b] = np.dot(np.pad(np.array(cell), (0, 3 - self.ndim)), strides)
-            self.n_box[m] = len(box)
-        self.delta = self.offset @ strides
-        self.strides = strides
+        self.cost = np.array([c for _o, c, _b in moves], np.float64)
+        self.delta = self.offset @ self.strides
+        index = {o: m for m, (o, _c, _b) in enumerate(moves)}
+        self.need = np.array(
+            [sum(1 << index[c] for c in (o, *box)) for o, _c, box in moves], np.int64
+        )
 
-    def flat(self, cell: Sequence[int]) -> int:
-        c = np.zeros(3, np.int64)
-        c[: self.ndim] = cell
-        return int((c + self.pad) @ self.strides)
+    def flat(self, cell: tuple[int, ...]) -> int:
+        return int(np.ravel_multi_index(cell, self.shape[: self.ndim]))
 
     def cells(self, flat: np.ndarray) -> list[tuple[int, ...]]:
-        coords = np.stack(np.unravel_index(flat, self.shape), axis=1) - self.pad
-        return [tuple(c) for c in coords[:, : self.ndim].tolist()]
+        coords = np.stack(np.unravel_index(flat, self.shape[: self.ndim]), axis=1)
+        return [tuple(c) for c in coords.tolist()]
 
-    def unpad(self, values: np.ndarray) -> np.ndarray:
-        v = values.reshape(self.shape)
-        p = self.pad
-        v = v[p[0] : self.shape[0] - p[0], p[1] : self.shape[1] - p[1], p[2] : self.shape[2] - p[2]]
-        return v if self.ndim == 3 else v[:, :, 0]
+    def view(self, values: np.ndarray) -> np.ndarray:
+        return values.reshape(self.shape[: self.ndim])
 
 
 def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm) -> SearchResult:
@@ -197,22 +190,30 @@ def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm) -> Sea
     start = tuple(int(c) for c in start)
     goal = tuple(int(c) for c in goal)
 
-    grid = _Padded(graph)
-    size = grid.blocked.size
-    g = np.zeros(size, np.float64)  # zeroed lazily by the OS: untouched pages cost nothing
-    parent = np.zeros(size, np.uint8)
+    grid = _Moves(graph)
     s, t = grid.flat(start), grid.flat(goal)
-    found, n_expanded, n_queued, expanded, queued = _k.search(
-        grid.blocked, np.array(grid.shape, np.int64), s, t, grid.delta, grid.offset, grid.cost,
-        grid.box, grid.n_box, _code(name), _tie_margin(), g, parent, bool(trace),
-    )
+    args = (grid.blocked, np.array(grid.shape, np.int64), s, t, grid.delta, grid.offset, grid.cost, grid.need,
+            _code(name), _tie_margin())
+    buckets = _unit_costs(name, connectivity)
+    n = grid.blocked.size
+    expanded = queued = None
+    if trace:  # each cell is queued once, but may be expanded again (inconsistent heuristic)
+        expanded, queued = np.empty(n, np.int64), np.empty(n, np.int64)
+    while True:
+        g = np.zeros(n, np.float64)  # calloc: the OS backs only the pages the search touches
+        parent = np.zeros(n, np.uint8)
+        status, n_expanded, n_queued = _k.search(*args, g, parent, expanded, queued, buckets)
+        if status != _k.TRACE_FULL:
+            break
+        expanded = np.empty(2 * expanded.size, np.int64)
+    found = status == _k.FOUND
     extra = {"n_expanded": int(n_expanded), "n_queued": int(n_queued), "heuristic": name}
     distance = None
     if trace:
-        distance = np.where(grid.unpad(parent) == 0, np.inf, grid.unpad(g))
+        distance = np.where(grid.view(parent) == 0, np.inf, grid.view(g) + 0.0)  # -0.0 -> 0.0
     common = dict(
-        expanded=grid.cells(expanded) if trace else [],
-        queued=grid.cells(queued) if trace else [],
+        expanded=grid.cells(expanded[:n_expanded]) if trace else [],
+        queued=grid.cells(queued[:n_queued]) if trace else [],
         distance=distance,
         algorithm=algorithm,
         extra=extra,
@@ -225,4 +226,4 @@ def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm) -> Sea
             **common,
         )
     path = grid.cells(_k.walk_back(parent, grid.delta, t))
-    return SearchResult(path=path, cost=float(g[t]), found=True, **common)
+    return SearchResult(path=path, cost=float(g[t]) + 0.0, found=True, **common)
