@@ -188,9 +188,18 @@ def in_window(part: Any) -> Any:
 
 
 def lift_off_time(part: Any, height_m: float = LIFT_OFF_M) -> float:
-    """First receive time at which the drone is ``height_m`` above the floor [s] (NaN if never)."""
-    up = np.flatnonzero(heights_cm(part) >= 100.0 * height_m - 1e-9)
-    return float(part["t"].to_numpy()[up[0]]) if len(up) else float("nan")
+    """When the drone first reached ``height_m`` above the floor [s] (NaN if never).
+
+    Interpolated linearly between the last sample below and the first at or above.
+    """
+    z, t = heights_cm(part) / 100.0, part["t"].to_numpy(float)
+    up = np.flatnonzero(z >= height_m - 1e-9)
+    if not len(up):
+        return float("nan")
+    k = up[0]
+    if k == 0 or z[k] == z[k - 1]:
+        return float(t[k])
+    return float(t[k - 1] + (height_m - z[k - 1]) / (z[k] - z[k - 1]) * (t[k] - t[k - 1]))
 
 
 def path_length_m(points: np.ndarray) -> float:

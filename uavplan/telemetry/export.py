@@ -26,7 +26,7 @@ import numpy as np
 
 from uavplan.errors import InvalidInputError
 from uavplan.telemetry.recorder import GARBLED_FILE, META_FILE, STATE_FILE, TRUTH_FILE
-from uavplan.telemetry.schema import GARBLED_COLUMNS, SCHEMA, TRUE_COLUMNS, conform
+from uavplan.telemetry.schema import DECIMALS, GARBLED_COLUMNS, SCHEMA, TRUE_COLUMNS, conform
 
 _META_KEY = b"uavplan.flight"
 _GARBLED_KEY = b"uavplan.garbled"
@@ -76,10 +76,16 @@ def _exact_floats() -> dict:
 
 
 def _read_csv(path: Path, columns: dict[str, str]) -> Any:
+    """Read a CSV written by the recorder; a last line cut short by a crash is left out."""
+    import io
+
     import pandas as pd
 
+    data = path.read_bytes()
+    if data and not data.endswith(b"\n"):
+        data = data[:data.rfind(b"\n") + 1]
     strings = {c: str for c, dtype in columns.items() if dtype == "str"}
-    return pd.read_csv(path, dtype=strings, keep_default_na=False, na_values={c: [""] for c in columns
+    return pd.read_csv(io.BytesIO(data), dtype=strings, keep_default_na=False, na_values={c: [""] for c in columns
                                                                                if columns[c] != "str"},
                        **_exact_floats())
 
@@ -100,7 +106,7 @@ def _conform_garbled(frame: Any) -> Any:
     for c in GARBLED_COLUMNS:
         col = frame[c] if c in frame.columns else pd.Series([np.nan] * len(frame))
         if c in ("t", "monotonic", "wall"):
-            out[c] = pd.to_numeric(col).astype("float64").reset_index(drop=True)
+            out[c] = pd.to_numeric(col).astype("float64").round(6).reset_index(drop=True)
         else:
             out[c] = col.astype(object).where(col.notna(), "").astype(str).reset_index(drop=True)
     return pd.DataFrame(out)
@@ -118,8 +124,10 @@ def attach_truth(frame: Any, truth: Any) -> Any:
         part = truth[truth["drone"].astype(str) == str(drone)].sort_values("monotonic", kind="stable")
         if part.empty:
             continue
-        mono = part["monotonic"].to_numpy(float)
-        idx = np.searchsorted(mono, out["monotonic"].to_numpy(float)[rows], side="right") - 1
+        # both sides to the microsecond, as the frame keeps it (rounding keeps the order)
+        mono = np.round(part["monotonic"].to_numpy(float), DECIMALS["monotonic"])
+        idx = np.searchsorted(mono, np.round(out["monotonic"].to_numpy(float)[rows], DECIMALS["monotonic"]),
+                              side="right") - 1
         ok = idx >= 0
         xyz = part[["x", "y", "z"]].to_numpy(float)
         values[rows[ok]] = xyz[idx[ok]]

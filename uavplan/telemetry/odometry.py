@@ -37,7 +37,12 @@ Known error growth
 * Sampling at about 10 Hz with jittered receive times adds a small error per move; it
   does not accumulate beyond a few centimetres per move.
 * The height does not drift: its error is the ``tof`` resolution (1 cm; ``h`` is in dm
-  steps) and any slope of the floor.
+  steps, used below 10 cm where ``tof`` reads 10) and any slope of the floor.
+
+On emulated flights without drift the estimate stays within **2 cm horizontally and
+5 cm in height** of the true pose (``tests/test_odometry.py``); with drift its
+horizontal error grows with the distance flown, at the rate of the length error for a
+scale drift, faster for a heading drift (:func:`error_growth` measures the rate).
 
 >>> odo = Odometer(start=(1.0, 2.0, 0.0, 0.0))
 >>> odo.update(0.0, vgx=-5, vgy=0, yaw=0, tof=80, h=80)

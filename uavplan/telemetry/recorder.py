@@ -59,7 +59,7 @@ from typing import Any
 
 from uavplan.errors import InvalidInputError
 from uavplan.telemetry.odometry import Odometer, check_start, height_cm
-from uavplan.telemetry.schema import COLUMNS, GARBLED_COLUMNS, state_fields
+from uavplan.telemetry.schema import COLUMNS, DECIMALS, GARBLED_COLUMNS, state_fields
 
 FORMAT = "uavplan.flight"
 VERSION = 1
@@ -154,8 +154,8 @@ class FlightRecorder:
         self._seq = {str(d): 0 for d in self.ids.values()}
         self._state_fh = open(self.folder / STATE_FILE, "w", newline="")
         self._garbled_fh = open(self.folder / GARBLED_FILE, "w", newline="")
-        self._state = csv.writer(self._state_fh)
-        self._garbled = csv.writer(self._garbled_fh)
+        self._state = csv.writer(self._state_fh, lineterminator="\n")
+        self._garbled = csv.writer(self._garbled_fh, lineterminator="\n")
         self._state.writerow(COLUMNS)
         self._garbled.writerow(GARBLED_COLUMNS)
         self._flush()
@@ -242,7 +242,8 @@ class FlightRecorder:
         row = {"drone": key, "host": record.host, "seq": self._seq[key], "t": t, "monotonic": record.monotonic,
                "wall": record.wall, **fields, "x": x, "y": y, "z": z, "x_true": None, "y_true": None,
                "z_true": None, "raw": record.raw}
-        self._state.writerow([_cell(row[c]) for c in COLUMNS])
+        self._state.writerow([_cell(round(row[c], DECIMALS[c]) if c in DECIMALS and row[c] is not None else row[c])
+                              for c in COLUMNS])
         self._seq[key] += 1
         with self._lock:
             self.meta["counts"][key]["lines"] += 1
@@ -286,7 +287,7 @@ class FlightRecorder:
         columns = ("drone", "monotonic", *TRUTH_COLUMNS)
         path = self.folder / TRUTH_FILE
         with open(path, "w", newline="") as fh:
-            out = csv.writer(fh)
+            out = csv.writer(fh, lineterminator="\n")
             out.writerow(columns)
             for drone, cols in truth.items():
                 n = len(cols["t"])

@@ -38,8 +38,8 @@ from uavplan.mission.geometry import corners
 from uavplan.telemetry.simulate import SimulatedFlight, simulate_flight
 from uavplan.tello.envelope import FlightEnvelope
 
-#: height above the pad that counts as having left it [m] (the tof sensor reads 10 cm on the ground)
-LIFT_OFF_M = 0.1
+#: height above the pad that marks the take-off [m]: high enough for tof (1 cm steps; h has 10 cm steps)
+LIFT_OFF_M = 0.2
 #: height from which the state string's ``h`` reads above 0 [m] (it is rounded to 10 cm)
 AIRBORNE_M = 0.05
 

@@ -27,6 +27,10 @@ SDK fields              SDK        ``mid``, ``pad_x``, ``pad_y``, ``pad_z`` (cm,
 ``raw``                 --         the state line as received, without ``\\r\\n``
 ======================  =========  ===================================================
 
+Times are kept to the microsecond and positions to the micrometre (:data:`DECIMALS`),
+so that a frame survives any of the file formats unchanged (XLSX keeps 16 significant
+digits).
+
 The SDK's own ``x, y, z`` are the mission-pad coordinates (cm); they are renamed
 ``pad_x, pad_y, pad_z`` so that ``x, y, z`` can be the estimated position in metres
 (design.md). The mission-pad fields are empty (``<NA>``) for a Tello without them.
@@ -81,6 +85,9 @@ SCHEMA: dict[str, tuple[str, str]] = {
     "raw": ("str", ""),
 }
 COLUMNS: tuple[str, ...] = tuple(SCHEMA)
+#: decimals kept of the float columns that are not SDK fields: microseconds and micrometres,
+#: so that every value has at most 16 significant digits and survives XLSX (written with 16)
+DECIMALS: dict[str, int] = {c: 6 for c in ("t", "monotonic", "wall", "x", "y", "z", "x_true", "y_true", "z_true")}
 #: the state string's fields, renamed as in the frame
 SDK_COLUMNS: tuple[str, ...] = COLUMNS[COLUMNS.index("mid"):COLUMNS.index("x")]
 TRUE_COLUMNS = ("x_true", "y_true", "z_true")
@@ -142,6 +149,8 @@ def conform(frame: Any) -> Any:
                 column = pd.to_numeric(column, errors="raise").astype("Int64")
             else:
                 column = pd.to_numeric(column, errors="raise").astype(dtype)
+                if name in DECIMALS:
+                    column = column.round(DECIMALS[name])
         except (TypeError, ValueError) as exc:
             raise InvalidInputError(f"telemetry frame: column {name!r} is not {dtype}: {exc}") from None
         out[name] = column.reset_index(drop=True)
