@@ -7,8 +7,8 @@ by drone id; :mod:`uavplan.fleet.plan_file` writes it as the versioned plan file
 """
 
 from uavplan.fleet.planner import plan_fleet
-from uavplan.fleet.report import ConnectivityComparison, DroneFailure, DronePlan, PlanReport, Reason
+from uavplan.fleet.report import ConnectivityComparison, DroneFailure, DronePlan, PlanReport, Reason, format_report
 from uavplan.fleet.timing import predicted_time_s
 
-__all__ = ["ConnectivityComparison", "DroneFailure", "DronePlan", "PlanReport", "Reason", "plan_fleet",
-           "predicted_time_s"]
+__all__ = ["ConnectivityComparison", "DroneFailure", "DronePlan", "PlanReport", "Reason", "format_report",
+           "plan_fleet", "predicted_time_s"]

@@ -13,7 +13,7 @@ from uavplan.constraints import PRESETS, get_limits
 from uavplan.errors import InvalidInputError
 from uavplan.fleet.plan_file import plan_to_dict, write_plan
 from uavplan.fleet.planner import plan_fleet
-from uavplan.fleet.report import PlanReport
+from uavplan.fleet.report import format_report
 from uavplan.search.voxel import ENGINES
 from uavplan.world.rooms import Room, compact_json
 
@@ -55,31 +55,3 @@ def run(args: argparse.Namespace) -> int:
             print(f"plan written to {args.out}")
     return EXIT_OK if report.all_planned else EXIT_SOME_FAILED
 
-
-def format_report(report: PlanReport) -> str:
-    """The report as a text table, one row per drone, then the failures with their reasons."""
-    vm = report.voxel_map
-    size = "" if vm is None else f" ({' x '.join(map(str, vm.shape))} voxels of {vm.voxel_size:g} m)"
-    lines = [f"room {report.room_name or '(unnamed)'}{size}; limits {report.limits.name!r}; "
-             f"{report.limits.connectivity}-connected moves"]
-    header = f"{'drone':<10} {'status':<8} {'moves':>5} {'length [m]':>10} {'time [s]':>9}"
-    lines += [header, "-" * len(header)]
-    for k, r in report.results.items():
-        if r.ok:
-            lines.append(f"{k!s:<10} {'planned':<8} {r.moves:>5} {r.length_m:>10.2f} {r.predicted_time_s:>9.1f}")
-        else:
-            lines.append(f"{k!s:<10} {'FAILED':<8} {'-':>5} {'-':>10} {'-':>9}")
-    if report.failures:
-        lines.append("failures:")
-        lines += [f"  drone {k!s}: {f.reason} - {f.message}" for k, f in report.failures.items()]
-    lines.append(f"{len(report.plans)} of {len(report)} drones planned; total {report.total_length_m:.2f} m, "
-                 f"{report.total_time_s:.1f} s at {report.limits.cruise_speed_m_s:g} m/s; order "
-                 f"{', '.join(map(str, report.order))} ({report.orders_tried} tried); "
-                 f"planned in {report.planning_time_s:.2f} s")
-    c = report.comparison
-    if c is not None:
-        lines.append(f"{c.connectivity}-connected moves: {c.length_m:.2f} m and {c.time_s:.1f} s for the "
-                     f"{len(c.per_drone)} drones planned both ways, against {c.baseline_length_m:.2f} m and "
-                     f"{c.baseline_time_s:.1f} s with 6 moves ({c.shorter_percent:.1f} % shorter, "
-                     f"{c.faster_percent:.1f} % faster)")
-    return "\n".join(lines)

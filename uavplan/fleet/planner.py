@@ -206,13 +206,7 @@ def _plan_in_order(voxel_map: Any, by_id: dict, order: tuple, limits: FlightLimi
         task = by_id[k]
         failure = _pad_failure(voxel_map, task, band)
         if failure is None:
-            clash = [o for p in (task.start_cell, task.goal_cell) for o in fleet.pad_owners(p, k)]
-            if clash:
-                failure = DroneFailure(
-                    k, Reason.PAD_CONFLICT, f"drone {k!r}: its pads {task.start_cell} / {task.goal_cell} are "
-                    f"the pads of drone(s) {_names(clash)} planned before it, or closer to them than the separation "
-                    f"of {limits.separation_horizontal_m} m", task.start_cell, task.goal_cell,
-                    blocking=tuple(dict.fromkeys(clash)))
+            failure = _pad_conflict(fleet, task)
         if failure is None:
             fleet.reserve(k, (task.start_cell, task.goal_cell))
             ready.append(k)
@@ -238,6 +232,18 @@ def _pad_failure(voxel_map: Any, task: DroneTask, band: LayerBand) -> DroneFailu
                 part = "pad" if voxel[2] == 0 else ("climb column" if role == "start" else "descent column")
                 return DroneFailure(task.id, Reason.PAD_BLOCKED, f"drone {task.id!r}: an obstacle blocks its {role} "
                                     f"{part} at voxel {voxel}", task.start_cell, task.goal_cell, voxel)
+    return None
+
+
+def _pad_conflict(fleet: _Fleet, task: DroneTask) -> DroneFailure | None:
+    """A pad that is, or is within the separation of, a pad of a drone earlier in the order."""
+    for role, pad in (("start", task.start_cell), ("goal", task.goal_cell)):
+        owners = fleet.pad_owners(pad, task.id)
+        if owners:
+            return DroneFailure(
+                task.id, Reason.PAD_CONFLICT, f"drone {task.id!r}: its {role} pad {pad} is a pad of drone(s) "
+                f"{_names(owners)}, earlier in the planning order, or closer to one than the separation of "
+                f"{fleet.limits.separation_horizontal_m:g} m", task.start_cell, task.goal_cell, pad, tuple(owners))
     return None
 
 

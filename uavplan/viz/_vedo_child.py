@@ -37,8 +37,12 @@ def main(argv: list[str]) -> int:
                   .wireframe().c("#444444"))
     if scene["title"]:
         actors.append(vedo.Text2D(scene["title"], pos="top-center", s=0.9, c="black"))
+    az, el = np.radians(scene["azimuth"]), np.radians(scene["elevation"])
+    distance = 1.9 * float(np.linalg.norm(extent))
+    position = centre + distance * np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+    camera = {"position": position.tolist(), "focal_point": centre.tolist(), "viewup": (0, 0, 1)}
     plotter = vedo.Plotter(offscreen=True, size=tuple(scene["size"]), bg="white")
-    plotter.show(*actors, axes=1, viewup="z", azimuth=scene["azimuth"], elevation=scene["elevation"], zoom=1.05)
+    plotter.show(*actors, axes=1, camera=camera)
     plotter.screenshot(out)
     plotter.close()
     return 0 if Path(out).is_file() else 1

@@ -105,6 +105,11 @@ def _pads(pads: Any, voxel_map: Any) -> np.ndarray:
     return np.column_stack([ox + (cells[:, 0] + 0.5) * v, oy + (cells[:, 1] + 0.5) * v, np.full(len(cells), oz)])
 
 
+def _label(key: Any) -> str:
+    """``drone 3`` for a drone id, the text itself for a string label such as ``"plain A*"``."""
+    return key if isinstance(key, str) and not key.isdigit() else f"drone {key}"
+
+
 def _colour(n: int) -> str:
     return ROUTE_COLOURS[n % len(ROUTE_COLOURS)]
 
@@ -149,7 +154,7 @@ def plot_voxel_room(voxel_map: Any, routes: Any = None, *, ax=None, pads=None, p
         ax.add_collection3d(Poly3DCollection(hl, facecolor="#9ecae1", edgecolor="#3182bd", linewidth=0.4, alpha=0.3))
     lines = route_lines(routes, voxel_map)
     for n, (k, pts) in enumerate(lines.items()):
-        label = f"drone {k}" if len(lines) <= 10 else None
+        label = _label(k) if len(lines) <= 10 else None
         ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], color=_colour(n), linewidth=2.2, label=label)
         ax.scatter(*pts[[0, -1]].T, color=_colour(n), s=18)
     pad_pts = _pads(pads, voxel_map)
@@ -220,8 +225,12 @@ def vedo_usable() -> bool:
 
 
 def render_vedo_png(voxel_map: Any, routes: Any, out: str | Path, *, pads=None, title: str | None = None,
-                    size=(900, 650), azimuth: float = -35, elevation: float = -30, timeout: float = 120) -> bool:
-    """Render the room with vedo into ``out`` (PNG) in a child process; False if that failed."""
+                    size=(900, 650), azimuth: float = -60, elevation: float = 30, timeout: float = 120) -> bool:
+    """Render the room with vedo into ``out`` (PNG) in a child process; False if that failed.
+
+    The camera looks at the room's centre from ``azimuth`` degrees (from +x towards +y)
+    and ``elevation`` degrees above the horizontal.
+    """
     if not vedo_usable():
         return False
     faces = voxel_faces(voxel_map.blocked, voxel_map.voxel_size, voxel_map.origin)
@@ -230,7 +239,7 @@ def render_vedo_png(voxel_map: Any, routes: Any, out: str | Path, *, pads=None, 
     scene = {
         "size": list(size), "title": title or "", "azimuth": azimuth, "elevation": elevation,
         "bounds": [lo.tolist(), (lo + np.asarray(voxel_map.size_m)).tolist()],
-        "routes": [{"label": f"drone {k}", "colour": _colour(n), "points": pts.tolist()}
+        "routes": [{"label": _label(k), "colour": _colour(n), "points": pts.tolist()}
                    for n, (k, pts) in enumerate(lines.items())],
         "pads": _pads(pads, voxel_map).tolist(), "obstacle": OBSTACLE,
     }

@@ -1,0 +1,151 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 4. Voxel A* under the Tello's flight limits
+#
+# Reibán (2021), section VI-B, Fig. 40–44 and Table I.
+#
+# The room becomes voxels of 0.5 m, the size of the drone's safety cube. A voxel is
+# `(i, j, k)`: `i` along x, `j` along y, `k` the height layer, with `k = 0` the layer that
+# touches the floor (0 to 0.5 m). A* searches this 3D grid with six neighbours, unit steps
+# and the Manhattan heuristic. Plain 3D A* does not know that a drone cannot slide along the
+# floor; the thesis's fix makes the route climb straight up to the take-off layer, cruise
+# between the minimum and maximum height, and descend straight down onto the landing pad.
+#
+# The room below is the thesis's experiment room 2 (3 m × 3 m × 2 m), made from the shared
+# `thesis-environments.json` (`data/environments/thesis-2.json`).
+
+# %%
+import math
+import time
+
+import matplotlib.pyplot as plt
+
+from uavplan.constraints import TELLO, THESIS
+from uavplan.data import path as data_path
+from uavplan.search.check import check_route
+from uavplan.search.voxel import plain_astar, plan_route
+from uavplan.viz.figures import save_figure
+from uavplan.viz.voxels import neighbour_voxels, plot_neighbours, plot_voxel_room, render_room, vedo_usable
+from uavplan.world.rooms import Room
+
+room = Room.load(data_path("environments", "thesis-2.json"))
+vm = room.voxel_map
+print(vm.describe(), "with", int(vm.blocked.sum()), "occupied voxels")
+print("3D figures are drawn with", "vedo, offscreen" if vedo_usable() else "matplotlib (vedo or GL not available)")
+
+fig = render_room(vm, title="Fig. 40: experiment room 2 as voxels of 0.5 m")
+save_figure(fig, "04_fig40_voxel_room")
+
+# %% [markdown]
+# ## The neighbours of a voxel (Fig. 41)
+# The thesis uses the six face neighbours. With diagonal moves (flown with the SDK's
+# `go x y z speed`) a voxel has 18 (faces and edges) or 26 (also corners) neighbours; a
+# diagonal move is allowed only when every voxel of its bounding box is free.
+
+# %%
+fig = plt.figure(figsize=(12, 4))
+for n, connectivity in enumerate((6, 18, 26)):
+    ax = fig.add_subplot(1, 3, n + 1, projection="3d")
+    plot_neighbours(connectivity, ax=ax, title=f"{connectivity} neighbours" + (" (Fig. 41)" if n == 0 else ""))
+save_figure(fig, "04_fig41_neighbours")
+counts = {c: len(neighbour_voxels(c)) for c in (6, 18, 26)}
+print(counts)
+
+# %% [markdown]
+# ## Plain 3D A* (Fig. 42)
+# From voxel `(1, 0, 0)` to voxel `(4, 1, 3)`, every free voxel allowed. The readable
+# reference A* keeps its trace: the voxels it expanded (took off the open list) and queued.
+
+# %%
+plain = plain_astar(vm, (1, 0, 0), (4, 1, 3))
+print("route:", plain.path)
+print(f"cost {plain.cost:g} voxels; {plain.n_expanded} voxels expanded, {len(plain.queued)} queued")
+print("problems for a drone:")
+for problem in check_route(plain.path, vm, TELLO):
+    print("  -", problem)
+
+ax = plot_voxel_room(vm, {"plain A*": vm.centers(plain.path)}, points={"expanded": vm.centers(plain.expanded)},
+                     title="Fig. 42: plain 3D A* from (1, 0, 0) to (4, 1, 3)")
+save_figure(ax.figure, "04_fig42_plain_astar")
+
+# %% [markdown]
+# It leaves the start along the floor layer, 0.25 m above the floor, and climbs only
+# where an obstacle stands in the way: nothing a Tello can fly, which never goes below
+# 0.5 m and reaches 0.8 m by itself on `takeoff`.
+#
+# ## A* with the flight limits (Fig. 43–44)
+# The same take-off and landing pads, `(1, 0)` and `(4, 1)`, with the `tello` limits
+# (take-off 0.8 m → the layer centred at 1.25 m; minimum 0.5 m → the 0.75 m layer) and the
+# `thesis` limits (the original planner: 1.25 m after take-off, never below 0.75 m, a free
+# voxel under every route voxel).
+
+# %%
+routes = {}
+for name, limits in (("tello", TELLO), ("thesis", THESIS)):
+    r = plan_route(vm, (1, 0), (4, 1), limits)
+    routes[name] = r
+    print(f"{name:>6}: {len(r.route)} voxels, {(r.cost + 1) * vm.voxel_size:g} m from floor to floor, "
+          f"take-off layer {r.band.takeoff_layer}, cruise layers {r.band.min_layer}-{r.band.max_layer}")
+    print("        ", r.route)
+    assert check_route(r.route, vm, limits, (1, 0), (4, 1)) == []
+
+fig = render_room(vm, {"plain A* (Fig. 42)": vm.centers(plain.path), "constrained (Fig. 44)": routes["tello"].route},
+                  pads=[(1, 0), (4, 1)], title="Fig. 44: plain A* against the constrained route")
+save_figure(fig, "04_fig44_constrained")
+
+# %% [markdown]
+# ## Compiled kernel and reference: the same route
+# The readable A* above is the one to read; the planner uses the compiled kernel
+# (`engine="kernel"`, numba), which follows the same rules and tie-breaking. On the 60 m ×
+# 40 m × 6 m warehouse (`data/environments/warehouse.json`, 115 200 voxels):
+
+# %%
+warehouse = Room.load(data_path("environments", "warehouse.json"))
+drone = warehouse.drones[0]
+plan_route(warehouse.voxel_map, drone.start_cell, drone.goal_cell, TELLO, engine="kernel")  # compile once
+timings = {}
+for engine in ("kernel", "reference"):
+    t0 = time.perf_counter()
+    r = plan_route(warehouse.voxel_map, drone.start_cell, drone.goal_cell, TELLO, engine=engine)
+    timings[engine] = (r, time.perf_counter() - t0)
+    print(f"{engine:>9}: {(r.cost + 1) * 0.5:g} m, {r.cruise.n_expanded} voxels expanded, "
+          f"{1000 * timings[engine][1]:.1f} ms")
+
+# %% [markdown]
+# ## Diagonal moves (beyond the thesis)
+# The same pads in room 2 with 18 and 26 neighbours: costs √2 and √3 per diagonal step.
+
+# %%
+lengths = {}
+for connectivity in (6, 18, 26):
+    r = plan_route(vm, (1, 0), (4, 1), TELLO.with_connectivity(connectivity))
+    lengths[connectivity] = (r.cost + 1) * vm.voxel_size
+    assert check_route(r.route, vm, TELLO.with_connectivity(connectivity)) == []
+    print(f"{connectivity:>2} neighbours: {lengths[connectivity]:.3f} m, "
+          f"{100 * (1 - lengths[connectivity] / lengths[6]):.1f} % shorter than 6")
+
+# %% [markdown]
+# ## What this notebook reproduces
+
+# %%
+assert counts == {6: 6, 18: 18, 26: 26}
+assert plain.cost == 7 and plain.path[1] == (2, 0, 0)  # Fig. 42: the Manhattan distance, along the floor
+assert check_route(plain.path, vm, TELLO) != []
+tello = routes["tello"]
+assert tello.route[:3] == ((1, 0, 0), (1, 0, 1), (1, 0, 2))  # climbs straight to the 1.25 m layer
+assert tello.route[-2:] == ((4, 1, 1), (4, 1, 0))  # lands from the 0.75 m layer
+assert (tello.cost + 1) * 0.5 == 4.5 and routes["thesis"].cost == tello.cost
+kernel, reference = timings["kernel"][0], timings["reference"][0]
+assert kernel.route == reference.route and kernel.cost == reference.cost
+assert lengths[26] <= lengths[18] < lengths[6] and math.isclose(lengths[6], 4.5)
