@@ -6,6 +6,8 @@ package's own table.
 
 from __future__ import annotations
 
+from dataclasses import fields
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -16,6 +18,8 @@ from uavplan.tello.emulator.faults import FaultConfig, FaultInjector
 from uavplan.tello.errors import CommandError
 from uavplan.tello.protocol import (
     COMMANDS,
+    PAD_FIELDS,
+    STATE_FIELDS,
     ReplyKind,
     StateParseError,
     TelloState,
@@ -27,6 +31,7 @@ from uavplan.tello.protocol import (
     sdk_velocity,
     world_velocity,
 )
+from uavplan.tello.protocol.state import parse_state_fields
 
 # SDK 2.0 User Guide: argument names and inclusive ranges
 MOVE = [("x", 20, 500)]
@@ -199,6 +204,21 @@ def test_state_round_trip(state):
     assert parsed == state
     assert format_state(parsed) == line
     assert parse_state(line.encode()) == state
+
+
+@given(edu_states(), st.randoms(use_true_random=False))
+def test_the_fast_reading_agrees_with_the_field_by_field_one_in_any_field_order(state, random):
+    line = format_state(state)
+    assert parse_state_fields(line) == parse_state(line)
+    parts = line.rstrip("\r\n").rstrip(";").split(";")
+    random.shuffle(parts)
+    shuffled = ";".join(parts) + ";\r\n"
+    assert parse_state(shuffled) == state
+
+
+def test_the_state_dataclass_keeps_the_drones_field_order():
+    names = [f.name for f in fields(TelloState)]
+    assert names == [k for k in STATE_FIELDS if k not in PAD_FIELDS] + list(PAD_FIELDS)
 
 
 def test_the_thesis_era_state_line_parses_with_sdk_units():

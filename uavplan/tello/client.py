@@ -620,19 +620,21 @@ class Tello:
     def land_safely(self, attempts: int = 4) -> CommandOutcome:
         """Land, and make sure of it with the state stream.
 
-        ``land`` is sent again only when the drone is known to be still in the air: a
-        timeout with fresh state showing height, or an ``error`` reply (busy finishing an
-        action). ``error Motor stop`` means it is on the ground already.
+        ``land`` is sent again only when the drone is known to be still in the air: after
+        an ``error`` reply (it was finishing an action), or a timeout while its fresh state
+        still shows height. ``error Motor stop`` means it is on the ground already; a
+        timeout with stale state means it cannot be reached, and nothing more is sent.
         """
         outcome = self.land()
-        for _ in range(attempts - 1):
-            if outcome.ok or (outcome.reply is not None and outcome.reply.kind is ReplyKind.MOTOR_STOP):
+        for attempt in range(attempts):
+            kind = outcome.reply.kind if outcome.reply is not None else None
+            if outcome.ok or kind is ReplyKind.MOTOR_STOP or (outcome.timed_out and self._on_ground()):
                 self.airborne = False
                 return outcome
-            if outcome.timed_out and self._on_ground():
-                self.airborne = False
+            if attempt == attempts - 1 or (outcome.timed_out and self.state_is_stale()):
                 return outcome
-            time.sleep(self.timebase.wall(0.5))
+            if not outcome.timed_out:
+                time.sleep(self.timebase.wall(0.5))
             outcome = self.land()
         return outcome
 

@@ -109,6 +109,7 @@ class TelloState:
 
 
 _REQUIRED = tuple(f.name for f in fields(TelloState) if f.name not in PAD_FIELDS)
+_REQUIRED_ORDER = tuple(k for k in STATE_FIELDS if k not in PAD_FIELDS)  # == _REQUIRED (a test checks it)
 
 
 def _number(key: str, text: str, kind: type) -> int | float:
@@ -121,8 +122,19 @@ def _number(key: str, text: str, kind: type) -> int | float:
     return float(text)
 
 
+def _canonical_pattern() -> re.Pattern:
+    i, f = r"(-?[0-9]+)", r"(-?[0-9]+(?:\.[0-9]+)?)"
+    pads = rf"(?:mid:{i};x:{i};y:{i};z:{i};mpry:{i},{i},{i};)?"
+    body = "".join(f"{k}:{f if STATE_FIELDS[k][0] is float else i};" for k in _REQUIRED_ORDER)
+    return re.compile(pads + body + r"[\r\n\x00]*")
+
+
 def parse_state(line: str | bytes) -> TelloState:
     """Parse one state line (bytes or text, with or without the trailing ``\\r\\n``).
+
+    A line in the drone's own field order is read by one regular expression; any other
+    (fields in another order, extra fields of other firmware) by the field-by-field path,
+    which gives the same result and says what is wrong with a garbled line.
 
     Raises
     ------
@@ -136,6 +148,18 @@ def parse_state(line: str | bytes) -> TelloState:
             line = line.decode("ascii")
         except UnicodeDecodeError:
             raise StateParseError("state line is not ASCII text") from None
+    m = _CANONICAL.fullmatch(line)
+    if m is None:
+        return parse_state_fields(line)
+    g = m.groups()
+    v = [int(x) for x in g[7:18]]
+    pads = {} if g[0] is None else {"mid": int(g[0]), "x": int(g[1]), "y": int(g[2]), "z": int(g[3]),
+                                    "mpry": (int(g[4]), int(g[5]), int(g[6]))}
+    return TelloState(*v, float(g[18]), int(g[19]), float(g[20]), float(g[21]), float(g[22]), **pads)
+
+
+def parse_state_fields(line: str) -> TelloState:
+    """The field-by-field reading of :func:`parse_state` (any field order, extra fields)."""
     body = line.rstrip("\r\n\x00")
     if not body.endswith(";"):
         raise StateParseError("state line does not end with ';' (cut short?)")
@@ -166,6 +190,9 @@ def parse_state(line: str | bytes) -> TelloState:
     if pads and len(pads) != len(PAD_FIELDS):
         raise StateParseError(f"state line has only part of the mission-pad fields ({', '.join(pads)})")
     return TelloState(**{k: values[k] for k in _REQUIRED}, **{k: values[k] for k in pads})
+
+
+_CANONICAL = _canonical_pattern()
 
 
 def format_state(state: TelloState) -> str:
