@@ -156,13 +156,15 @@ def test_split_cm_sums_to_the_total_with_near_equal_parts(total, parts):
 
 
 def test_predicted_times_follow_the_envelope():
-    """Independent arithmetic of the SDK timings: trapezoid at 150 cm/s², 50 cm/s, latency 45 ms."""
+    """Independent arithmetic of the SDK timings: trapezoid at 150 cm/s², 50 cm/s, latency 45 ms,
+    and the client's 0.1 s quiet gap before every command but the first."""
     plan = _plan([(0, 0, 0), (0, 0, 1.25), (2.5, 0, 1.25), (2.5, 0, 0)])
     m = to_mission(plan, THESIS, "thesis", takeoff_height_m=0.8)
     ramp = 50 / 150
     land = 75 / 40 + 40 / 150 + 1.0
     expected = [0.045, 0.045, 5.045, 45 / 50 + ramp + 0.045, 250 / 50 + ramp + 0.045, 50 / 50 + ramp + 0.045,
                 land + 0.045]
+    expected = [expected[0]] + [t + 0.1 for t in expected[1:]]
     assert [s.expected_s for s in m.steps] == pytest.approx(expected)
     assert m.predicted_time_s == pytest.approx(sum(expected))
     assert m.flight_time_s == pytest.approx(sum(expected[2:]))

@@ -7,27 +7,37 @@ turns with a trapezoidal speed profile at 150 cm/s² and 360 °/s², the reply l
 the executor's own overhead. For a real Tello the same numbers are the SDK guide's and
 real-drone reports' (take-off 3.9-6.3 s, landing 1.7-3.7 s).
 
-A step's expected time runs from sending the command to receiving its reply: the
-action's duration plus one reply latency (plus ``command_gap_s``, the executor's time
-between a reply and the next command, zero by default).
+A step's expected time runs from the previous reply to its own reply: the client's
+quiet gap before sending it (``command_gap_s``; none before the first command), the
+action's duration and one reply latency. The client (:class:`uavplan.tello.Tello`) waits
+``command_gap`` = 0.1 emulated s after a reply before the next command, but never less
+than 20 ms of wall time: an emulator run faster than real time stretches that floor
+(at ``time_scale=20`` it is 0.4 emulated s), which :meth:`TimingModel.at_time_scale` adds.
 
 Examples
 --------
 >>> model = TimingModel()
 >>> [round(t, 2) for t in model.durations(["command", "speed 50", "takeoff", "up 45", "forward 250", "land"])]
-[0.04, 0.04, 5.04, 1.28, 5.38, 4.45]
+[0.04, 0.14, 5.14, 1.38, 5.48, 4.55]
 >>> round(model.total(["command", "speed 50", "takeoff", "up 45", "forward 250", "land"]), 2)
-16.24
+16.74
+>>> model.at_time_scale(20).command_gap_s, model.at_time_scale(2).command_gap_s
+(0.4, 0.1)
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from uavplan.mission.replay import replay
 from uavplan.tello.envelope import FlightEnvelope
 from uavplan.tello.protocol.commands import parse_command
+
+#: the client's quiet time after a reply before the next command [emulated s] (``Tello(command_gap=0.1)``)
+CLIENT_COMMAND_GAP_S = 0.1
+#: ... and its floor in wall seconds (``uavplan.tello.client``: ``timebase.wall(command_gap, floor=0.02)``)
+CLIENT_GAP_FLOOR_WALL_S = 0.02
 
 
 @dataclass(frozen=True)
@@ -42,12 +52,17 @@ class TimingModel:
         Time from the end of an action to its reply arriving [s]; default the middle of
         ``envelope.latency``.
     command_gap_s : float
-        Time between receiving a reply and sending the next command [s].
+        Time between receiving a reply and sending the next command [s] (the client's
+        quiet gap).
     """
 
     envelope: FlightEnvelope = field(default_factory=FlightEnvelope)
     reply_latency_s: float | None = None
-    command_gap_s: float = 0.0
+    command_gap_s: float = CLIENT_COMMAND_GAP_S
+
+    def at_time_scale(self, time_scale: float) -> TimingModel:
+        """The model for a client running at ``time_scale`` (its wall-clock gap floor, scaled)."""
+        return replace(self, command_gap_s=max(self.command_gap_s, CLIENT_GAP_FLOOR_WALL_S * float(time_scale)))
 
     @property
     def latency_s(self) -> float:
@@ -61,8 +76,8 @@ class TimingModel:
         """Height the drone reaches on ``takeoff`` [m]."""
         return self.envelope.takeoff_height / 100.0
 
-    def step_time(self, command: str, speed_cm_s: float, height_m: float) -> float:
-        """Expected seconds from sending ``command`` to its reply.
+    def step_time(self, command: str, speed_cm_s: float, height_m: float, first: bool = False) -> float:
+        """Expected seconds from the previous reply (or, if ``first``, from sending) to the reply of ``command``.
 
         Parameters
         ----------
@@ -75,7 +90,7 @@ class TimingModel:
         """
         cmd = parse_command(command)
         action = self.envelope.expected_duration(cmd, speed=speed_cm_s, height=100.0 * height_m)
-        return action + self.latency_s + self.command_gap_s
+        return action + self.latency_s + (0.0 if first else self.command_gap_s)
 
     def durations(self, commands: Sequence[str], takeoff_height_m: float | None = None) -> list[float]:
         """Expected seconds of every command of a list, in order.
@@ -86,7 +101,8 @@ class TimingModel:
         th = self.takeoff_height_m if takeoff_height_m is None else takeoff_height_m
         r = replay(commands, takeoff_height_m=th, min_height_m=self.envelope.min_height / 100.0,
                    speed_cm_s=self.envelope.default_speed)
-        return [self.step_time(c, r.before(k).speed_cm_s, r.before(k).height_m) for k, c in enumerate(commands)]
+        return [self.step_time(c, r.before(k).speed_cm_s, r.before(k).height_m, first=k == 0)
+                for k, c in enumerate(commands)]
 
     def total(self, commands: Sequence[str], takeoff_height_m: float | None = None) -> float:
         """Expected seconds from the first command to the last reply."""

@@ -316,7 +316,7 @@ def route_time_s(waypoints_m: Sequence[Sequence[float]], limits: FlightLimits | 
 
     >>> round(route_time_s([(0, 0, 0), (0, 0, 1.25), (2.5, 0, 1.25), (2.5, 0, 0)], "tello",
     ...                    landing_height_m=0.75), 1)
-    16.4
+    17.0
     """
 
     @dataclass(frozen=True)
