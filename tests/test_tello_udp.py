@@ -507,3 +507,17 @@ def test_uavplan_emulate_refuses_bad_options():
         proc = subprocess.run([sys.executable, "-m", "uavplan", "emulate", "--port", "0", *args],
                               capture_output=True, text=True, timeout=60)
         assert proc.returncode == 2 and "uavplan emulate:" in proc.stderr
+
+
+def test_close_all_closes_what_a_notebook_left_open_and_lands_first():
+    from uavplan.tello import close_all
+
+    rx = StateReceiver(port=0, time_scale=TS)
+    emu = Emulator(1, port=0, state_port=rx.port, time_scale=TS).start()
+    swarm = Swarm(emu.addresses, receiver=rx, time_scale=TS)
+    swarm.connect()
+    swarm.takeoff()
+    assert close_all() == 3 + len(swarm)  # swarm, its client, the receiver, the emulator
+    assert open_objects() == []
+    assert [c for _, _, c in emu.commands(emu.hosts[0])][-1] == "land"
+    assert not emu.drone(emu.hosts[0]).motors_on

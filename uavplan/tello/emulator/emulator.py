@@ -390,8 +390,10 @@ class Emulator:
         drone = slot.drone
         now = self.clock.now()
         outs = drone.receive(text, now)
+        seq = drone.commands[-1][0]
         slot.peer = peer
-        slot.peers[drone.commands[-1][0]] = peer
+        if drone.action is not None and drone.action.seq == seq:
+            slot.peers[seq] = peer  # answered when the action ends: remember who asked
         if text.strip() == "command" and drone.sdk:
             slot.state_addr = (peer[0], self.state_port)
             if not slot.ticking:
@@ -421,7 +423,7 @@ class Emulator:
     def _plan_reply(self, slot: _Slot, out: Outgoing) -> None:
         faults = slot.drone.faults
         cfg = faults.config
-        peer = slot.peers.pop(out.seq, slot.peer)
+        peer = slot.peers.pop(out.seq, None) or slot.peer
         if faults.hit("reply_loss"):
             slot.stats["replies_lost"] += 1
             slot.replies.append(ReplyRecord(out.seq, out.command, out.text, out.at, None, None, "reply_loss"))
