@@ -24,8 +24,7 @@ import pytest
 from uavplan.tello import Emulator
 from uavplan.tello.addresses import is_loopback
 from uavplan.tello.protocol import STATE_FIELDS, parse_state
-from uavplan.tello.registry import open_objects
-from uavplan.tello.testing import LoopbackGuard
+from uavplan.tello.testing import loopback_session
 
 pytestmark = pytest.mark.udp
 
@@ -33,7 +32,7 @@ TS = 10.0
 
 FLY = r"""
 import json, sys
-from uavplan.tello.testing import LoopbackGuard
+from uavplan.tello.testing import loopback_session
 guard = LoopbackGuard(rebind_wildcard=True).install()
 from djitellopy import Tello
 cfg = json.loads(sys.argv[1])
@@ -79,9 +78,8 @@ print(json.dumps([{k: [type(v).__name__, v] for k, v in Tello.parse_state(line).
 
 @pytest.fixture(autouse=True)
 def loopback_only():
-    with LoopbackGuard() as guard:
-        yield
-    assert guard.violations == [] and open_objects() == []
+    with loopback_session() as guard:
+        yield guard
 
 
 def free_port():

@@ -12,17 +12,15 @@ import time
 import pytest
 
 from uavplan.tello import FaultConfig, emulated_swarm
-from uavplan.tello.registry import open_objects
-from uavplan.tello.testing import LoopbackGuard
+from uavplan.tello.testing import loopback_session
 
 pytestmark = pytest.mark.udp
 
 
 @pytest.fixture(autouse=True)
 def loopback_only():
-    with LoopbackGuard() as guard:
-        yield
-    assert guard.violations == [] and open_objects() == []
+    with loopback_session() as guard:
+        yield guard
 
 
 def fleet_for(emulated_seconds, time_scale, drones=50):

@@ -36,7 +36,7 @@ from uavplan.tello.addresses import check_destination
 from uavplan.tello.envelope import FlightEnvelope
 from uavplan.tello.protocol import ReplyKind, format_state, parse_state
 from uavplan.tello.registry import open_objects
-from uavplan.tello.testing import LoopbackGuard
+from uavplan.tello.testing import loopback_session
 
 pytestmark = pytest.mark.udp
 
@@ -48,11 +48,8 @@ LATE = 12.0
 
 @pytest.fixture(autouse=True)
 def loopback_only():
-    with LoopbackGuard() as guard:
+    with loopback_session() as guard:
         yield guard
-    assert guard.violations == []
-    assert open_objects() == [], "a client, receiver or emulator was left open"
-    assert not [t.name for t in threading.enumerate() if t.name.startswith("uavplan-")]
 
 
 def received_in_order(tello):

@@ -21,6 +21,9 @@ turns wildcard binds into loopback binds and records that they were asked for.
 from __future__ import annotations
 
 import socket
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 from uavplan.tello.addresses import is_loopback
 
@@ -75,3 +78,26 @@ class LoopbackGuard:
 
     def __exit__(self, *exc) -> None:
         self.uninstall()
+
+
+@contextmanager
+def loopback_session(thread_prefix: str = "uavplan-") -> Iterator[LoopbackGuard]:
+    """Run a test under a :class:`LoopbackGuard`; afterwards check that nothing was sent
+    outside loopback, that every client, receiver and emulator was closed, and that no
+    thread whose name starts with ``thread_prefix`` is left.
+
+    Use it as an autouse fixture::
+
+        @pytest.fixture(autouse=True)
+        def loopback_only():
+            with loopback_session() as guard:
+                yield guard
+    """
+    from uavplan.tello.registry import open_objects
+
+    with LoopbackGuard() as guard:
+        yield guard
+    assert guard.violations == [], f"sent outside 127.0.0.0/8: {guard.violations}"
+    assert open_objects() == [], f"left open: {open_objects()}"
+    left = [t.name for t in threading.enumerate() if t.name.startswith(thread_prefix)]
+    assert not left, f"threads left running: {left}"
