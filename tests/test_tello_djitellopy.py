@@ -32,7 +32,7 @@ TS = 10.0
 
 FLY = r"""
 import json, sys
-from uavplan.tello.testing import loopback_session
+from uavplan.tello.testing import LoopbackGuard
 guard = LoopbackGuard(rebind_wildcard=True).install()
 from djitellopy import Tello
 cfg = json.loads(sys.argv[1])
