@@ -13,10 +13,10 @@ $(STAMP): pyproject.toml tools/setup.sh
 setup: $(STAMP)
 
 test: setup
-	$(VENV)/bin/python -m pytest
+	UAVPLAN_LOOPBACK_ONLY=1 $(VENV)/bin/python -m pytest
 
 test-fast: setup
-	$(VENV)/bin/python -m pytest -m "not slow and not browser and not notebook"
+	UAVPLAN_LOOPBACK_ONLY=1 $(VENV)/bin/python -m pytest -m "not slow and not browser and not notebook"
 
 reproduce: setup
 	$(VENV)/bin/uavplan reproduce --out $(OUT)
