@@ -1,0 +1,136 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 7. The environment builder and the planner's dialogs (Reibán 2021, Fig. 47–50)
+#
+# The thesis's system had a window to build the room from fixed-size blocks (Fig. 48), a
+# dialog to enter and validate each drone's start and goal (Fig. 49), and a dialog naming
+# the drones whose routes could not be built (Fig. 50). Here they are notebook widgets:
+# click, type and press buttons in JupyterLab, or drive the same widgets from code, as
+# the cells below do so that this notebook also runs headless (in CI).
+#
+# Every widget's buttons are methods too: `builder.toggle(i, j)` is a click on the grid,
+# `setup.set(row, "start", "0, 2")` is typing into a field, `view.plan()` is the Plan button.
+
+# %%
+import numpy as np
+
+import uavplan.data
+from uavplan.ui import DroneSetup, EnvironmentBuilder, PlanView
+from uavplan.world.rooms import Room
+
+# %% [markdown]
+# ## The room, block by block (Fig. 48)
+#
+# The grid shows one layer of the room seen from above (x to the right, y up); layer 0
+# touches the floor. Click a cell to add a block or remove it, drag to paint, pick the
+# layer with the slider; the *column* brush edits every layer of a cell at once. The 3D
+# view follows each edit. A light grey cell is free on this layer but occupied below.
+
+# %%
+builder = EnvironmentBuilder(size_m=(3.0, 3.0, 2.0), voxel_size=0.5, name="environment-1")
+builder
+
+# %% [markdown]
+# The blocks of the thesis's first experiment room (3 m × 3 m × 2 m, voxels of 0.5 m),
+# layer by layer, as you would click them:
+
+# %%
+ENVIRONMENT_1 = {
+    0: [(1, 1), (2, 3), (3, 0), (3, 5), (4, 1), (4, 4)],
+    2: [(1, 4), (3, 2)],
+    3: [(1, 0), (1, 5), (3, 0), (3, 5), (4, 1), (4, 4)],
+}
+for layer, cells in ENVIRONMENT_1.items():
+    builder.layer = layer
+    builder.paint(cells)
+builder.layer = 0
+builder.voxel_map.describe(), len(builder.voxel_map.occupied_voxels())
+
+# %% [markdown]
+# It is the room stored with the project (`data/environments/thesis-1.json`):
+
+# %%
+stored = Room.load(uavplan.data.path("environments", "thesis-1.json"))
+assert np.array_equal(builder.voxel_map.blocked, stored.voxel_map.blocked)
+
+# %% [markdown]
+# ## Four drones, checked as you type (Fig. 49)
+#
+# One row per drone: its id, take-off pad and landing pad (floor cells `i, j`), and its
+# address (the emulator's 127.0.0.11 … stand in for the thesis's router addresses
+# 192.168.100.11 …). A pad outside the room, on a block, or shared by two drones, and a
+# malformed address, are marked next to the field, and Plan stays disabled until every
+# entry is valid. The text is read as numbers, never run as code.
+
+# %%
+setup = DroneSetup(builder, drones=4)
+setup
+
+# %%
+[(t.id, t.start_cell, t.goal_cell) for t in setup.tasks()]
+
+# %% [markdown]
+# A start outside the room, then a start on a block, then an expression instead of numbers:
+
+# %%
+setup.set(1, "start", "9, 2")
+print(setup.messages())
+assert setup.errors == {(1, "start"): "(9, 2) is outside the floor: i in 0..5, j in 0..5"}
+setup.set(1, "start", "1, 1")
+assert setup.errors == {(1, "start"): "(1, 1) is on a block"}
+setup.set(1, "start", "__import__('os').getcwd()")
+assert "not a floor cell" in setup.errors[(1, "start")] and not setup.valid
+setup.set(1, "start", "0, 2")
+assert setup.valid
+
+# %% [markdown]
+# ## Plan, and the failure notice (Fig. 47, 50)
+#
+# The Plan button plans the drones one after the other, each route an obstacle for the
+# next (section VI-C). With the thesis's own limits (take-off to the 1.25 m layer), every
+# route of this room is 5 m long, as in Table V.
+
+# %%
+view = PlanView(builder, setup, limits="thesis")
+view
+
+# %%
+report = view.plan()
+lengths = {k: p.length_m for k, p in report.plans.items()}
+lengths
+
+# %%
+assert report.all_planned and lengths == {1: 5.0, 2: 5.0, 3: 5.0, 4: 5.0}  # Reibán 2021, Table V
+
+# %% [markdown]
+# A block above drone 4's landing pad (layer 1, 0.5–1 m) closes its descent. The planner
+# names drone 4 and the reason; the other three stay planned.
+
+# %%
+builder.toggle(5, 5, layer=1)
+report = view.plan()
+print("\n".join(view.failure_messages))
+
+# %%
+failure = report[4]
+assert not failure.ok and failure.reason == "pad_blocked" and "drone 4" in view.failure_messages[0]
+assert sorted(report.plans) == [1, 2, 3] and all(p.length_m == 5.0 for p in report.plans.values())
+
+# %% [markdown]
+# Undo the block and plan again:
+
+# %%
+builder.undo()
+report = view.plan()
+assert report.all_planned
