@@ -265,7 +265,8 @@ def analyze_drone(part: Any, reference: Reference | None, method: str = "time", 
         None: lengths and times only (RMSE NaN).
     method : {"time", "nearest"}
     planned_length_m, predicted_time_s : float, optional
-        Default: the reference's path length and the time it is off the floor.
+        Default: the reference's path length and the time it is off the floor (for a
+        reference made from send times that is the time as flown, not a prediction).
     align_takeoff : bool
         Shift the reference so that it lifts off when the drone did (for a reference
         made from the timing model without the executor's send times).
@@ -315,19 +316,22 @@ class FlightAnalysis:
 
 
 def analyze(log: Any, references: Mapping[Any, Reference] | None = None, method: str = "time", *,
-            planned_lengths: Mapping[Any, float] | None = None, align_takeoff: bool | None = None,
-            label: str = "") -> FlightAnalysis:
+            planned_lengths: Mapping[Any, float] | None = None, predicted_times: Mapping[Any, float] | None = None,
+            align_takeoff: bool | None = None, label: str = "") -> FlightAnalysis:
     """Analyse every drone of a :class:`~uavplan.telemetry.export.FlightLog`.
 
     ``references`` default to the ones the flight's metadata describes
     (:func:`references_from_meta`); a drone without one gets lengths and times only. A
     drone of the fleet that sent nothing is reported with 0 samples, never dropped.
+    ``planned_lengths`` default to the plan's, ``predicted_times`` to the time the
+    timing model expects each mission to stay off the floor (:func:`predicted_times_from_meta`).
     ``align_takeoff`` defaults to True for references made without send times.
     """
     if references is None:
         references = references_from_meta(log.meta)
     references = {str(k): v for k, v in references.items()}
     lengths = {str(k): v for k, v in (planned_lengths or planned_lengths_from_meta(log.meta)).items()}
+    predicted = {str(k): v for k, v in (predicted_times or predicted_times_from_meta(log.meta)).items()}
     frame = log.frame
     results = {}
     for drone in log.drones:
@@ -339,7 +343,7 @@ def analyze(log: Any, references: Mapping[Any, Reference] | None = None, method:
                                          float("nan"), float("nan"), NO_RMSE, NO_RMSE, NO_RMSE, float("nan"), method)
             continue
         results[drone] = analyze_drone(part, ref, method, planned_length_m=lengths.get(drone),
-                                       align_takeoff=shift)
+                                       predicted_time_s=predicted.get(drone), align_takeoff=shift)
     return FlightAnalysis(results, method, label)
 
 
@@ -348,6 +352,21 @@ def planned_lengths_from_meta(meta: Mapping) -> dict[str, float]:
     """drone id -> planned route length [m] from the plan in the metadata (``{}`` without one)."""
     plan = meta.get("plan") or {}
     return {str(d["id"]): float(d["length_m"]) for d in plan.get("drones", []) if d.get("status") == "planned"}
+
+
+def predicted_times_from_meta(meta: Mapping) -> dict[str, float]:
+    """drone id -> how long the timing model expects the mission off the floor [s].
+
+    The reference of each mission without its send times: every command sent when the
+    reply before it is expected (:class:`uavplan.mission.TimingModel`'s schedule).
+    """
+    out = {}
+    for key, d in ((meta.get("mission") or {}).get("drones") or {}).items():
+        if d and d.get("commands"):
+            ref = Reference.from_commands(d["commands"], d.get("start_m", (0.0, 0.0, 0.0)),
+                                          float(d.get("heading_deg", 0.0)), drone=key)
+            out[str(key)] = ref.airborne_time()
+    return out
 
 
 def references_from_meta(meta: Mapping) -> dict[str, Reference]:
