@@ -14,10 +14,12 @@ With the drones' separation rule a conflict is between two *actions* (a move, a 
 take-off column), not two cells, and the constraints forbid actions (start tick, action),
 which keeps the split sound for any conflict the rule reports.
 
-Two classic improvements: the low level breaks ties towards paths that meet the other
-agents least (a conflict-avoidance table), and a child whose new path costs the same as
-its parent's with fewer conflicts replaces the parent's path instead of branching (the
-*bypass* of Boyarski et al. 2015).
+Three classic improvements (Boyarski et al. 2015, *ICBS*): the low level breaks ties
+towards paths that meet the other agents least (a conflict-avoidance table); among the
+first few conflicts of a node, CBS splits on a *cardinal* one (both children dearer) if
+there is one, else a semi-cardinal one, which raises the lower bound fastest; and a child
+whose new path costs the same as its parent's with fewer conflicts replaces the parent's
+path instead of branching (the *bypass*).
 
 Limits: after ``time_limit_s`` or ``node_limit`` high-level nodes, CBS returns the best
 conflict-free plan it knows (a conflict-free node it generated, or the prioritized plan it
@@ -47,6 +49,8 @@ from uavplan.fleet.spacetime import UNREACHABLE, FleetSolution
 from uavplan.fleet.spacetime_astar import MAX_EXPANSIONS, Constraints, spacetime_astar
 
 _NO_CONSTRAINTS = Constraints()
+#: how many of a node's earliest conflicts are tried for a cardinal one
+CANDIDATES = 4
 
 
 @dataclass
@@ -86,7 +90,7 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
     deadline = t_start + time_limit_s
     if incumbent is None:
         incumbent = prioritized(problem, try_orders=try_orders, seed=seed, max_expansions=max_expansions,
-                                time_limit_s=time_limit_s / 4)
+                                time_limit_s=time_limit_s / 2)
     stats = {"nodes": 0, "generated": 1, "expanded": 0, "bypasses": 0, "lower_bound": 0}
 
     # agents that cannot arrive even alone stay on their pads; they are hard obstacles for the others
@@ -143,39 +147,75 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
         if time.perf_counter() > deadline:
             return best_known(f"time limit of {time_limit_s:g} s reached after {stats['nodes']} nodes", cost)
         stats["nodes"] += 1
-        t, a, b = node.conflicts[0]
-        children = []
-        bypass = False
-        for x in (a, b):
-            t0, act, _seg = node.paths[x].at(t)
-            cons = node.constraints.get(x, _NO_CONSTRAINTS).adding(t0, act, problem.agents[x].goal)
-            others = [p for y, p in node.paths.items() if y != x]
-            r = spacetime_astar(problem, x, reservations=static, constraints=cons,
-                                avoid=AvoidanceTable(problem, others), max_expansions=max_expansions)
-            stats["expanded"] += r.expanded
+        avoid: dict = {}
+        # split on a cardinal conflict (both children dearer) if one of the first few is; else semi-cardinal
+        chosen, chosen_rank, bypassed = None, -1, False
+        for t, a, b in _candidates(node.conflicts, CANDIDATES):
+            kids = [(x, *_replan(problem, node, x, t, static, avoid, max_expansions, stats)) for x in (a, b)]
+            rank = 0
+            for x, _cons, r in kids:
+                dearer = not r.found or r.path.arrival > node.paths[x].arrival
+                rank += dearer
+                if not dearer:  # same cost: a bypass if it also has fewer conflicts
+                    paths = {**node.paths, x: r.path}
+                    conflicts = _updated(problem, node.conflicts, paths, x)
+                    if len(conflicts) < len(node.conflicts):
+                        node.paths, node.conflicts = paths, conflicts
+                        stats["bypasses"] += 1
+                        bypassed = True
+                        break
+            if bypassed:
+                break
+            if rank > chosen_rank:
+                chosen, chosen_rank = kids, rank
+            if rank == 2:
+                break
+        if bypassed:
+            heapq.heappush(open_heap, (node.cost, len(node.conflicts), next(seq), node))
+            continue
+        for x, cons, r in chosen:
             if not r.found:
                 continue
-            paths = dict(node.paths)
-            paths[x] = r.path
-            conflicts = sorted([c for c in node.conflicts if x not in c[1:]]
-                               + conflicts_between(problem, paths, among=[x]))
+            paths = {**node.paths, x: r.path}
+            conflicts = _updated(problem, node.conflicts, paths, x)
             child_cost = node.cost - node.paths[x].arrival + r.path.arrival
-            if child_cost == node.cost and len(conflicts) < len(node.conflicts):
-                node.paths, node.conflicts = paths, conflicts  # bypass: same cost, fewer conflicts
-                stats["bypasses"] += 1
-                bypass = True
-                break
-            constraints = dict(node.constraints)
-            constraints[x] = cons
-            child = _Node(child_cost, paths, constraints, conflicts, node.depth + 1)
+            child = _Node(child_cost, paths, {**node.constraints, x: cons}, conflicts, node.depth + 1)
             if not conflicts and (incumbent_cost is None or child_cost < incumbent_cost):
                 incumbent = FleetSolution("cbs", paths, failures, False, "", (), {})
                 incumbent_cost = child_cost
-            children.append(child)
-        if bypass:
-            heapq.heappush(open_heap, (node.cost, len(node.conflicts), next(seq), node))
-            continue
-        for child in children:
             stats["generated"] += 1
             heapq.heappush(open_heap, (child.cost, len(child.conflicts), next(seq), child))
     return best_known("every branch ran out of paths", stats["lower_bound"])
+
+
+def _replan(problem: Any, node: _Node, x: int, t: int, static: Any, avoid: dict, max_expansions: int,
+            stats: dict) -> tuple:
+    """Agent x's best path when it may not do what it did at tick t: (its constraints, the search result).
+
+    ``avoid`` caches the avoidance table of the other agents' paths, per agent, for this node.
+    """
+    t0, act, _seg = node.paths[x].at(t)
+    cons = node.constraints.get(x, _NO_CONSTRAINTS).adding(t0, act, problem.agents[x].goal)
+    if x not in avoid:
+        avoid[x] = AvoidanceTable(problem, [p for y, p in node.paths.items() if y != x])
+    r = spacetime_astar(problem, x, reservations=static, constraints=cons, avoid=avoid[x],
+                        max_expansions=max_expansions)
+    stats["expanded"] += r.expanded
+    return cons, r
+
+
+def _candidates(conflicts: list, k: int) -> list:
+    """The earliest conflicts, at most one per pair of agents, at most ``k``."""
+    out, pairs = [], set()
+    for c in conflicts:
+        if (c[1], c[2]) not in pairs:
+            pairs.add((c[1], c[2]))
+            out.append(c)
+            if len(out) == k:
+                break
+    return out
+
+
+def _updated(problem: Any, conflicts: list, paths: dict, x: int) -> list:
+    """The conflicts after agent x's path changed: the others' as before, x's recomputed."""
+    return sorted([c for c in conflicts if x not in c[1:]] + conflicts_between(problem, paths, among=[x]))

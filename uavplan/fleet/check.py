@@ -141,18 +141,29 @@ def check_schedules(schedules: dict, limits: Any, voxel_map: Any = None, pads: d
     lo = np.empty((len(ids), len(times), 3))
     hi = np.empty((len(ids), len(times), 3))
     for n, k in enumerate(ids):
-        lo[n], hi[n] = _extent(schedules[k], times)
+        lo[n], hi[n] = extent_at(schedules[k], times)
     sep = np.array([limits.separation_horizontal_m, limits.separation_horizontal_m, limits.separation_vertical_m])
     conflicts = []
     for a in range(len(ids)):
         for b in range(a + 1, len(ids)):
-            gap = np.maximum(np.maximum(lo[b] - hi[a], lo[a] - hi[b]), 0.0)
+            gap = np.maximum(np.maximum(lo[b] - hi[a], lo[a] - hi[b]), 0.0)  # as pair_gaps, on the shared arrays
             close = np.all(gap < sep - _TOL, axis=1)
             if close.any():
                 idx = np.flatnonzero(close)
                 conflicts.append(PairConflict(ids[a], ids[b], float(times[idx[0]]), float(times[idx[-1]]),
                                               tuple(float(g) for g in gap[idx[0]])))
     return FleetCheck(tuple(conflicts), tuple(problems), len(times), float(horizon))
+
+
+def pair_gaps(a: Any, b: Any, times: Any) -> np.ndarray:
+    """Gap between two drones along x, y and z at each time [m] (0 where their extents overlap), ``(n, 3)``.
+
+    Two drones keep the separation at a moment when the gap along some axis is at least
+    the separation along it.
+    """
+    lo_a, hi_a = extent_at(a, times)
+    lo_b, hi_b = extent_at(b, times)
+    return np.maximum(np.maximum(lo_b - hi_a, lo_a - hi_b), 0.0)
 
 
 def _sample_times(schedules: Any, horizon: float, dt: float) -> np.ndarray:
@@ -164,8 +175,13 @@ def _sample_times(schedules: Any, horizon: float, dt: float) -> np.ndarray:
     return times[(times >= 0) & (times <= horizon + _TOL)]
 
 
-def _extent(schedule: Any, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Lowest and highest corner of where the drone may be at each time [m]."""
+def extent_at(schedule: Any, times: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest and highest corner of where the drone may be at each time [m], two ``(n, 3)`` arrays.
+
+    The same point twice while it moves or holds; the pad column's height range during a
+    take-off or landing. Before 0 s the drone is on its start pad, after its arrival on its goal pad.
+    """
+    times = np.asarray(times, dtype=float)
     wp = schedule.waypoints
     t = np.array([w.t_s for w in wp])
     p = np.array([w.point_m for w in wp], dtype=float)

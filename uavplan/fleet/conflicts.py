@@ -201,8 +201,10 @@ class AvoidanceTable:
         self.horizon = max((p.arrival for p in paths), default=0)
         n_cells = int(np.prod(problem.shape))
         self.counts = np.zeros((self.horizon + 1, n_cells), dtype=np.int32)
-        for p in paths:
-            ticks, cells = _registrations(problem, p, self.horizon)
+        if paths:
+            regs = [_registrations(problem, p, self.horizon) for p in paths]
+            ticks = np.concatenate([r[0] for r in regs])
+            cells = np.concatenate([r[1] for r in regs])
             np.add.at(self.counts, (ticks, cells), 1)
 
     def count(self, seg: Any, t: int) -> int:
@@ -210,16 +212,21 @@ class AvoidanceTable:
 
 
 def _registrations(problem: Any, path: Any, horizon: int) -> tuple[np.ndarray, np.ndarray]:
-    ticks, cells = [], []
-    for t, (_t0, _act, seg) in enumerate(path.per_tick()):
-        near = problem.segment_near(seg)
-        ticks.extend([t] * len(near))
-        cells.extend(near)
-    near = problem.segment_near(path.parked.segments[0])
-    for t in range(path.arrival, horizon + 1):
-        ticks.extend([t] * len(near))
-        cells.extend(near)
-    return np.asarray(ticks, dtype=np.int64), np.asarray(cells, dtype=np.int64)
+    """(ticks, cells) of a path's registrations up to ``horizon``; the path's own part is cached on it."""
+    own = path.cache.get("registrations")
+    if own is None:
+        ticks, cells = [], []
+        for t, (_t0, _act, seg) in enumerate(path.per_tick()):
+            near = problem.segment_near(seg)
+            ticks.extend([t] * len(near))
+            cells.extend(near)
+        parked = np.asarray(problem.segment_near(path.parked.segments[0]), dtype=np.int64)
+        own = path.cache["registrations"] = (np.asarray(ticks, dtype=np.int64), np.asarray(cells, dtype=np.int64),
+                                             parked)
+    ticks, cells, parked = own
+    later = np.arange(path.arrival, horizon + 1, dtype=np.int64)
+    return (np.concatenate([ticks, np.repeat(later, len(parked))]),
+            np.concatenate([cells, np.tile(parked, len(later))]))
 
 
 def path_boxes(path: Any, horizon: int) -> tuple[np.ndarray, np.ndarray]:

@@ -117,7 +117,9 @@ def plan_fleet_timed(voxel_map: Any, drones: Iterable[Any], limits: FlightLimits
     seed : int
         Seeds the random orders.
     time_limit_s, node_limit : float, int
-        CBS's limits (the prioritized strategy stops trying orders after ``time_limit_s``).
+        CBS's limits, the prioritized start included (checked between CBS nodes, so a search
+        may overrun by one node); the prioritized strategy stops trying orders after
+        ``time_limit_s``, CBS's prioritized start after half of it.
     max_expansions : int
         Bound on each space-time search.
     timing : StepTiming, optional
@@ -156,8 +158,9 @@ def plan_fleet_timed(voxel_map: Any, drones: Iterable[Any], limits: FlightLimits
         from uavplan.fleet.cbs import cbs
         from uavplan.fleet.prioritized import prioritized
 
+        # the conflict-free plan CBS falls back on: prioritized planning with half the budget for its orders
         start = prioritized(problem, index, try_orders=try_orders, seed=seed, max_expansions=max_expansions,
-                            time_limit_s=time_limit_s / 4)
+                            time_limit_s=time_limit_s / 2)
         solution = cbs(problem, time_limit_s=max(0.0, time_limit_s - (time.perf_counter() - t0)),
                        node_limit=node_limit, max_expansions=max_expansions, incumbent=start)
     return report_from_solution(problem, tasks, solution, strategy, time.perf_counter() - t0)
