@@ -161,7 +161,8 @@ def _recorded(tmp_path, flight, start_monotonic):
 
 
 def test_without_send_times_the_reference_is_placed_at_the_take_off(tmp_path):
-    part = _recorded(tmp_path / "a", simulate_flight(COMMANDS, seed=7), start_monotonic=-4.0)  # recording 4 s early
+    # a client that waits 0.1 s after each reply, as the timing model expects; recording began 4 s early
+    part = _recorded(tmp_path / "a", simulate_flight(COMMANDS, seed=7, pause=0.1), start_monotonic=-4.0)
     ref = Reference.from_commands(COMMANDS, (0.0, 0.0, 0.0))  # the timing model's schedule
     raw = analyze_drone(part, ref, "time")
     placed = analyze_drone(part, ref, "time", align_takeoff=True)
@@ -169,8 +170,8 @@ def test_without_send_times_the_reference_is_placed_at_the_take_off(tmp_path):
     assert raw.rmse_true.total > 0.5 and placed.rmse_true.total < 0.03
     assert analyze_drone(part, ref, "nearest").rmse_true.total == pytest.approx(0.0, abs=1e-6)
     assert placed.flight_time_s == pytest.approx(placed.predicted_time_s, abs=0.15)
-    # an executor that waits 0.3 s after each reply: 6 waits while airborne, the drone is late on the plan
-    slow = analyze_drone(_recorded(tmp_path / "b", simulate_flight(COMMANDS, seed=7, pause=0.3), 0.0), ref, "time",
+    # an executor that waits 0.4 s after each reply: 6 waits while airborne, the drone is late on the plan
+    slow = analyze_drone(_recorded(tmp_path / "b", simulate_flight(COMMANDS, seed=7, pause=0.4), 0.0), ref, "time",
                          align_takeoff=True)
     assert slow.flight_time_s == pytest.approx(slow.predicted_time_s + 6 * 0.3, abs=0.15)
     assert slow.rmse_true.total > 5 * placed.rmse_true.total

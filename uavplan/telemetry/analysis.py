@@ -358,13 +358,17 @@ def predicted_times_from_meta(meta: Mapping) -> dict[str, float]:
     """drone id -> how long the timing model expects the mission off the floor [s].
 
     The reference of each mission without its send times: every command sent when the
-    reply before it is expected (:class:`uavplan.mission.TimingModel`'s schedule).
+    reply before it is expected (:class:`uavplan.mission.TimingModel`'s schedule, at the
+    recording's time scale: the client's wall-clock gap floor stretches an emulated run).
     """
+    from uavplan.mission.timing import DEFAULT_TIMING
+
+    timing = DEFAULT_TIMING.at_time_scale(float(meta.get("time_scale", 1.0)))
     out = {}
     for key, d in ((meta.get("mission") or {}).get("drones") or {}).items():
         if d and d.get("commands"):
             ref = Reference.from_commands(d["commands"], d.get("start_m", (0.0, 0.0, 0.0)),
-                                          float(d.get("heading_deg", 0.0)), drone=key)
+                                          float(d.get("heading_deg", 0.0)), drone=key, timing=timing)
             out[str(key)] = ref.airborne_time()
     return out
 

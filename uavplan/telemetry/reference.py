@@ -36,7 +36,6 @@ import numpy as np
 from uavplan.errors import InvalidInputError
 from uavplan.mission.geometry import corners
 from uavplan.telemetry.simulate import SimulatedFlight, simulate_flight
-from uavplan.tello.envelope import FlightEnvelope
 
 #: height above the pad that marks the take-off [m]: high enough for tof (1 cm steps; h has 10 cm steps)
 LIFT_OFF_M = 0.2
@@ -79,17 +78,15 @@ class Reference:
 
         ``commands`` may start with ``command`` (it is not sent twice). ``path`` defaults
         to the corners of the nominal motion. ``timing`` is a
-        :class:`~uavplan.mission.TimingModel` (its envelope, reply latency and command
-        gap); default the Tello EDU's.
+        :class:`~uavplan.mission.TimingModel` (its envelope, reply latency and the client's
+        gap between a reply and the next command); default the Tello EDU's at real time.
         """
         commands = list(commands)
         if commands and commands[0] == "command":
             commands = commands[1:]
-        envelope, latency, gap = FlightEnvelope(), None, 0.0
-        if timing is not None:
-            envelope, latency, gap = timing.envelope, timing.latency_s, timing.command_gap_s
-        if latency is None:
-            latency = 0.5 * sum(envelope.latency)
+        if timing is None:
+            from uavplan.mission.timing import DEFAULT_TIMING as timing
+        envelope, latency, gap = timing.envelope, timing.latency_s, timing.command_gap_s
         if send_times is not None:  # the recorded times say when the drone was free: no modelled latency
             latency, gap = 0.0, 0.0
         envelope = dataclasses.replace(envelope, latency=(latency, latency))
