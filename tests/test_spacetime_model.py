@@ -13,9 +13,11 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from uavplan.constraints import TELLO, THESIS, FlightLimits
+from uavplan.fleet.check import check_fleet
 from uavplan.fleet.conflicts import SeparationRule, VertexSwapRule, boxes_come_close
 from uavplan.fleet.spacetime import UNREACHABLE, GridProblem, Segment, VoxelProblem, tick_distances
-from uavplan.fleet.timed import step_timing
+from uavplan.fleet.strategies import plan_fleet_timed
+from uavplan.fleet.timed import step_timing, step_timing_from_mission
 from uavplan.world.rooms import DroneTask
 from uavplan.world.voxel_map import VoxelMap
 
@@ -171,3 +173,21 @@ def test_grid_problem_rules_and_errors():
         GridProblem(blocked, [(3, 0)], [(2, 2)], names=["a"])
     with pytest.raises(ValueError, match="agents 'a' and 'b' have the same goal"):
         GridProblem(blocked, [(0, 0), (0, 1)], [(2, 2), (2, 2)], names=["a", "b"])
+
+
+def test_timing_from_the_missions_model_rounds_every_step_up_to_whole_ticks():
+    from uavplan.mission.timing import TimingModel
+
+    model = TimingModel()
+    t = step_timing_from_mission(TELLO, 0.5, 4, model)
+    one_voxel = model.step_time("forward 50", 50, 1.25)
+    takeoff = model.step_time("takeoff", 50, 0.0) + model.step_time("up 45", 50, 0.8)
+    land = model.step_time("land", 50, 0.75)
+    assert t.tick_s == one_voxel > 0.5 / TELLO.cruise_speed_m_s  # acceleration and reply latency
+    for ticks, seconds in ((t.takeoff_ticks, takeoff), (t.land_ticks, land)):
+        assert (ticks - 1) * t.tick_s < seconds <= ticks * t.tick_s
+    vm = VoxelMap(np.zeros((6, 6, 4), bool), 0.5)
+    crossing = [(1, (0, 0), (5, 5)), (2, (0, 5), (5, 0))]
+    r = plan_fleet_timed(vm, crossing, TELLO, strategy="cbs", timing=t)
+    assert r.tick_s == t.tick_s and check_fleet(r).ok
+    assert r.schedules[1].waypoints[1].t_s == pytest.approx(t.takeoff_ticks * t.tick_s)

@@ -106,6 +106,39 @@ def step_timing(limits: FlightLimits | str, voxel_size: float, n_layers: int) ->
                       land_ticks=max(1, math.ceil(land_s / tick - _EPS)), takeoff_s=takeoff_s, land_s=land_s)
 
 
+def step_timing_from_mission(limits: FlightLimits | str, voxel_size: float, n_layers: int, model: Any = None,
+                             speed_cm_s: float | None = None) -> StepTiming:
+    """The step durations of a drone flown one SDK command per step, each awaited (a barrier per step).
+
+    From the missions' timing model (:class:`uavplan.mission.timing.TimingModel`, the
+    emulator's own envelope: acceleration, reply latency): one tick is the expected time of
+    ``forward <voxel>`` at the cruise speed; take-off is ``takeoff`` plus the ``up`` to the
+    take-off layer (when that is at least the SDK's 20 cm); landing is ``land`` from the
+    landing layer. Pass the result as ``timing=`` to the planners.
+
+    >>> t = step_timing_from_mission("tello", 0.5, 4)
+    >>> round(t.tick_s, 2), t.takeoff_ticks, t.land_ticks
+    (1.48, 5, 3)
+    """
+    from uavplan.mission.timing import DEFAULT_TIMING
+
+    limits = get_limits(limits)
+    model = model or DEFAULT_TIMING
+    speed = speed_cm_s or 100.0 * limits.cruise_speed_m_s
+    band = limits.layers(voxel_size, n_layers)
+    voxel_cm = round(100 * voxel_size)
+    top = (band.takeoff_layer + 0.5) * voxel_size
+    low = (band.landing_layer + 0.5) * voxel_size
+    tick = model.step_time(f"forward {voxel_cm}", speed, top)
+    climb_cm = round(100 * (top - model.takeoff_height_m))
+    takeoff_s = model.step_time("takeoff", speed, 0.0)
+    if climb_cm >= 20:
+        takeoff_s += model.step_time(f"up {climb_cm}", speed, model.takeoff_height_m)
+    land_s = model.step_time("land", speed, low)
+    return StepTiming(tick_s=tick, takeoff_ticks=max(1, math.ceil(takeoff_s / tick - _EPS)),
+                      land_ticks=max(1, math.ceil(land_s / tick - _EPS)), takeoff_s=takeoff_s, land_s=land_s)
+
+
 @dataclass(frozen=True)
 class TimedWaypoint:
     """One point of a schedule.
