@@ -88,7 +88,7 @@ class EnvironmentBuilder(WidgetMixin):
         self._blocked = blocked
         self._voxel_size = float(voxel_size)
         self._origin = tuple(float(c) for c in origin)
-        self._undo: list[np.ndarray] = []
+        self._undo: list[tuple] = []  # (blocked, voxel size, origin) before each edit
         self._stroke: dict | None = None
         self._pads: dict[Cell, str] = {}
         self._show_preview = preview
@@ -230,11 +230,8 @@ class EnvironmentBuilder(WidgetMixin):
         """Go back one edit (a stroke, a clear, a resize or a load)."""
         if not self._undo:
             raise InvalidInputError("nothing to undo")
-        previous = self._undo.pop()
-        if previous.shape != self._blocked.shape:
-            self._set_shape_arrays(previous)
-        else:
-            self._blocked = previous
+        blocked, self._voxel_size, self._origin = self._undo.pop()
+        self._set_shape_arrays(blocked)
         self._refresh(preview=True)
         self.changed(self)
 
@@ -253,7 +250,7 @@ class EnvironmentBuilder(WidgetMixin):
     def set_voxel_map(self, voxel_map: Any) -> None:
         """Replace the room by ``voxel_map`` (one undo step)."""
         _check_grid_size(voxel_map.shape)
-        self._push_undo(self._blocked.copy())
+        self._push_undo(self._blocked)
         self._voxel_size, self._origin = float(voxel_map.voxel_size), tuple(voxel_map.origin)
         if voxel_map.name:
             self.name_input.value = voxel_map.name
@@ -363,7 +360,8 @@ class EnvironmentBuilder(WidgetMixin):
         self._refresh(preview=False)
 
     def _push_undo(self, before: np.ndarray) -> None:
-        self._undo.append(before)
+        """Remember ``before`` (the occupancy before an edit, with today's voxel size and origin)."""
+        self._undo.append((before.copy(), self._voxel_size, self._origin))
         del self._undo[:-UNDO_DEPTH]
 
     def _set_shape_arrays(self, blocked: np.ndarray) -> None:

@@ -117,6 +117,7 @@ def check_entries(entries: Sequence[DroneEntry], voxel_map: Any, *, hosts: bool 
             key = (type(drone_id).__name__, drone_id)
             if key in ids:
                 errors[(row, "id")] = f"drone id {drone_id!r} is also the id of row {ids[key] + 1}"
+                errors.setdefault((ids[key], "id"), f"drone id {drone_id!r} is also the id of row {row + 1}")
             else:
                 ids[key] = row
         parsed_ids.append(drone_id)
@@ -150,7 +151,9 @@ def check_entries(entries: Sequence[DroneEntry], voxel_map: Any, *, hosts: bool 
                 errors[(row, "host")] = str(exc)
             else:
                 if host in addresses:
-                    errors[(row, "host")] = f"{host} is also {_name(parsed_ids, addresses[host])}'s address"
+                    first = addresses[host]
+                    errors[(row, "host")] = f"{host} is also {_name(parsed_ids, first)}'s address"
+                    errors.setdefault((first, "host"), f"{host} is also {_name(parsed_ids, row)}'s address")
                 else:
                     addresses[host] = row
     return dict(sorted(errors.items(), key=lambda kv: (kv[0][0], FIELDS.index(kv[0][1]))))
