@@ -12,11 +12,11 @@ from hypothesis import strategies as st
 pytest.importorskip("ipywidgets")
 pytest.importorskip("ipympl")
 
-from uavplan.errors import InvalidInputError, MapFormatError  # noqa: E402
-from uavplan.ui import EnvironmentBuilder  # noqa: E402
-from uavplan.ui.grid_canvas import BELOW, BLOCK, FREE, PALETTE  # noqa: E402
-from uavplan.world.rooms import DroneTask, Room  # noqa: E402
-from uavplan.world.voxel_map import VoxelMap  # noqa: E402
+from uavplan.errors import InvalidInputError, MapFormatError
+from uavplan.ui import EnvironmentBuilder
+from uavplan.ui.grid_canvas import BELOW, BLOCK, FREE, PALETTE
+from uavplan.world.rooms import DroneTask, Room
+from uavplan.world.voxel_map import VoxelMap
 
 
 def make(size=(3.0, 3.0, 2.0), voxel=0.5, **kw):
@@ -202,7 +202,7 @@ def test_a_bad_file_is_an_error_naming_it_and_the_load_button_shows_it(tmp_path)
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"format": "something-else"}))
     b = make()
-    with pytest.raises(MapFormatError, match="bad.json"):
+    with pytest.raises(MapFormatError, match=r"bad\.json"):
         b.load(bad)
     b.path_input.value = str(tmp_path / "missing.json")
     b.load_button.click()
@@ -243,7 +243,7 @@ def test_bad_edits_are_errors_naming_the_cell_or_layer():
     b = make()
     with pytest.raises(InvalidInputError, match=r"\(6, 0\) is outside the 6 x 6 layer"):
         b.toggle(6, 0)
-    with pytest.raises(InvalidInputError, match="layer 4 is not in 0..3"):
+    with pytest.raises(InvalidInputError, match=r"layer 4 is not in 0\.\.3"):
         b.layer = 4
     with pytest.raises(InvalidInputError, match="at most 64"):
         make((40.0, 1.0, 1.0))

@@ -8,9 +8,9 @@ import pytest
 
 pytest.importorskip("ipywidgets")
 
-import uavplan.data  # noqa: E402
-from uavplan.ui import DroneSetup, EnvironmentBuilder, PlanView  # noqa: E402
-from uavplan.world.rooms import Room  # noqa: E402
+import uavplan.data
+from uavplan.ui import DroneSetup, EnvironmentBuilder, PlanView
+from uavplan.world.rooms import Room
 
 
 @pytest.fixture

@@ -8,11 +8,11 @@ from hypothesis import strategies as st
 
 pytest.importorskip("ipywidgets")
 
-from uavplan.errors import InvalidInputError  # noqa: E402
-from uavplan.ui import DroneSetup, EnvironmentBuilder  # noqa: E402
-from uavplan.ui.entries import DroneEntry, check_entries, parse_cell  # noqa: E402
-from uavplan.world.rooms import DroneTask  # noqa: E402
-from uavplan.world.voxel_map import VoxelMap  # noqa: E402
+from uavplan.errors import InvalidInputError
+from uavplan.ui import DroneSetup, EnvironmentBuilder
+from uavplan.ui.entries import DroneEntry, check_entries, parse_cell
+from uavplan.world.rooms import DroneTask
+from uavplan.world.voxel_map import VoxelMap
 
 ROOM = VoxelMap.from_voxels((6, 6, 4), [(1, 1, 0), (2, 2, 1)], 0.5)
 
