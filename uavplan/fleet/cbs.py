@@ -59,7 +59,6 @@ class _Node:
     paths: dict
     constraints: dict
     conflicts: list
-    depth: int = 0
 
 
 def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
@@ -179,7 +178,7 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
             paths = {**node.paths, x: r.path}
             conflicts = _updated(problem, node.conflicts, paths, x)
             child_cost = node.cost - node.paths[x].arrival + r.path.arrival
-            child = _Node(child_cost, paths, {**node.constraints, x: cons}, conflicts, node.depth + 1)
+            child = _Node(child_cost, paths, {**node.constraints, x: cons}, conflicts)
             if not conflicts and (incumbent_cost is None or child_cost < incumbent_cost):
                 incumbent = FleetSolution("cbs", paths, failures, False, "", (), {})
                 incumbent_cost = child_cost

@@ -240,8 +240,8 @@ def path_boxes(path: Any, horizon: int) -> tuple[np.ndarray, np.ndarray]:
     return arr[:, 0], arr[:, 1]
 
 
-def conflicts_between(problem: Any, paths: dict[int, Any], among: Sequence[int] | None = None,
-                      first_only: bool = False) -> list[tuple[int, int, int]]:
+def conflicts_between(problem: Any, paths: dict[int, Any],
+                      among: Sequence[int] | None = None) -> list[tuple[int, int, int]]:
     """Conflicts ``(tick, agent_a, agent_b)`` of a set of paths, earliest first.
 
     Parameters
@@ -251,8 +251,6 @@ def conflicts_between(problem: Any, paths: dict[int, Any], among: Sequence[int] 
         agent -> AgentPath (each parked on its goal after its arrival).
     among : sequence of int, optional
         Only the conflicts that involve one of these agents (the others were checked before).
-    first_only : bool
-        Stop at the earliest conflict.
 
     Notes
     -----
@@ -285,4 +283,4 @@ def conflicts_between(problem: Any, paths: dict[int, Any], among: Sequence[int] 
             if rule.conflict(paths[a].at(int(t))[2], paths[b].at(int(t))[2]):
                 found.append((int(t), key[0], key[1]))
     found.sort()
-    return found[:1] if first_only else found
+    return found

@@ -51,9 +51,6 @@ TAKEOFF_S = 5.0
 LAND_S = 3.0
 _EPS = 1e-9
 
-#: Kinds of the segment that ends at a waypoint.
-KINDS = ("start", "hold", "move", "takeoff", "land")
-
 
 @dataclass(frozen=True)
 class StepTiming:
