@@ -145,3 +145,18 @@ def test_smaller_voxels_keep_the_separation():
         assert check_fleet(r).ok
         if strategy != "sequential":
             assert r.all_planned
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("shape, density, n", [((40, 40, 12), 0.2, 16), ((40, 40, 12), 0.3, 32),
+                                               ((6, 6, 4), 0.0, 32), ((6, 6, 4), 0.2, 16)])
+def test_large_rooms_every_strategy_passes_the_checker(shape, density, n):
+    for seed in range(3):
+        scenario = random_scenario(shape, density, n, np.random.default_rng(seed), seed=seed)
+        reports = {s: plan_fleet_timed(scenario.voxel_map, scenario.drones, TELLO, strategy=s) for s in STRATEGIES}
+        for r in reports.values():
+            verdict = check_fleet(r)
+            assert verdict.ok, verdict.describe()
+        assert len(reports["cbs"].plans) >= len(reports["sequential"].plans)
+        if reports["cbs"].all_planned and reports["prioritized"].all_planned:
+            assert reports["cbs"].sum_of_costs_s <= reports["prioritized"].sum_of_costs_s
