@@ -111,7 +111,7 @@ def before(fa, ha, sa, fb, hb, sb):
 
 
 @jit
-def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g, parent, expanded, queued, buckets):
+def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g, parent, expanded, queued, lists):
     """Best-first search on the flat grid.
 
     Parameters
@@ -132,7 +132,9 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
                           filled with the cells in the order they are expanded / first
                           queued (``queued`` must hold every cell); ``None`` compiles a
                           version without the trace
-    buckets : bool        use the bucket queue (integer costs and heuristic only)
+    lists : int64[LEVELS * (n0 + n1 + n2 - 2), 2] filled with -1, or None
+                          the bucket queue's lists (integer costs and heuristic only);
+                          ``None`` compiles the heap version
 
     Returns
     -------
@@ -157,22 +159,22 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
     q2 = start - q0 * s0 - q1 * s1
     h_start = heuristic(hcode, q0, q1, q2, gq0, gq1, gq2)
 
+    # Both queues exist (the unused one small), but only one is compiled into the loop.
     # heap: rows [g, h, seq, cell]
-    heap = np.empty((1 if buckets else 4096, 4), np.float64)
+    heap = np.empty((4096, 4), np.float64)
     # buckets: lists[level * width + h] = [head, tail] pool rows (-1: empty);
     # level[L] = [lowest maybe-non-empty h, entries]; pool rows [cell, next]
-    width = n0 + n1 + n2 - 2 if buckets else 1  # h is at most the sum of (n - 1)
-    lists = np.full((LEVELS * width, 2), -1, np.int64)
+    width = n0 + n1 + n2 - 2  # h is at most the sum of (n - 1)
     level = np.zeros((LEVELS, 2), np.int64)
     level[:, 0] = width
-    pool = np.empty((4096 if buckets else 1, 2), np.int64)
+    pool = np.empty((4096, 2), np.int64)
     free_row = -1  # head of the list of reusable pool rows
     used_rows = 0
     f_now = np.int64(h_start)  # the bucket queue's current f level
 
     g[start] = -0.0  # reached (its bits are not all zero), and -0.0 + w == w
     parent[start] = START
-    if buckets:
+    if lists is not None:
         lv = f_now % LEVELS
         k = lv * width + f_now  # h = f at the start
         pool[0, 0] = start
@@ -198,7 +200,7 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
     while size > 0 and status == EXHAUSTED:
         # Room for the pushes of many expansions is made here, outside the hot loop, which
         # then never replaces an array (that would add reference counting to every step).
-        if buckets:
+        if lists is not None:
             if used_rows + n_moves > pool.shape[0]:
                 pool = grow(pool)
             room = pool.shape[0] - n_moves
@@ -206,9 +208,10 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
             if size + n_moves > heap.shape[0]:
                 heap = grow(heap)
             room = heap.shape[0] - n_moves
-        while size > 0 and (used_rows if buckets else size) <= room:
+        fill = used_rows if lists is not None else size
+        while size > 0 and fill <= room:
             # ---- take the first entry off the open list ----
-            if buckets:
+            if lists is not None:
                 lv = f_now % LEVELS
                 while level[lv, 1] == 0:
                     f_now += 1
@@ -306,7 +309,7 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
                 parent[other] = m + 1
                 h_other = heuristic(hcode, c0 + offset[m, 0], c1 + offset[m, 1], c2 + offset[m, 2], gq0, gq1, gq2)
                 # ---- put it on the open list ----
-                if buckets:
+                if lists is not None:
                     h_int = np.int64(h_other)
                     f_int = np.int64(new_g) + h_int
                     lv = f_int % LEVELS
@@ -317,6 +320,7 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
                     else:
                         e = used_rows
                         used_rows += 1
+                        fill = used_rows
                     pool[e, 0] = other
                     pool[e, 1] = -1
                     if lists[k, 1] < 0:
@@ -343,6 +347,7 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
                     heap[i, 1] = h_other
                     heap[i, 2] = seq
                     heap[i, 3] = other
+                    fill = size + 1
                 size += 1
                 seq += 1.0
     return status, n_expanded, n_queued

@@ -36,6 +36,7 @@ the shortest.
 from __future__ import annotations
 
 import importlib
+import mmap
 from collections.abc import Sequence
 
 import numpy as np
@@ -53,6 +54,7 @@ HEURISTIC_CODES = {
 }
 # the reference search's module (its tie margin EPS, if it has one, is followed here)
 _REFERENCE = importlib.import_module("uavplan.search.best_first")
+_LAZY_BYTES = 1 << 20  # state arrays at least this large are memory-mapped
 AUTO = {4: "manhattan", 6: "manhattan", 8: "octile", 18: "face-diagonal", 26: "octile"}
 
 
@@ -182,6 +184,21 @@ class _Moves:
         return values.reshape(self.shape[: self.ndim])
 
 
+def _lazy_zeros(n: int, dtype) -> np.ndarray:
+    """A zeroed array whose memory the OS provides page by page, when first touched.
+
+    An anonymous memory map is zero by definition and costs nothing until written, so a
+    search that stays in one corner of an 89 M voxel map pays for that corner only.
+    (``numpy.zeros`` is only lazy until the allocator recycles freed memory; then it
+    clears the whole array first.) Small arrays come from ``numpy.zeros``.
+    """
+    nbytes = n * np.dtype(dtype).itemsize
+    if nbytes < _LAZY_BYTES:
+        return np.zeros(n, dtype)
+    private = {"flags": mmap.MAP_PRIVATE} if hasattr(mmap, "MAP_PRIVATE") else {}  # POSIX; not shared memory
+    return np.frombuffer(mmap.mmap(-1, nbytes, **private), dtype)
+
+
 def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm) -> SearchResult:
     graph = GridGraph(blocked, connectivity)
     name = _heuristic_name(heuristic, connectivity)
@@ -194,18 +211,22 @@ def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm) -> Sea
     s, t = grid.flat(start), grid.flat(goal)
     args = (grid.blocked, np.array(grid.shape, np.int64), s, t, grid.delta, grid.offset, grid.cost, grid.need,
             _code(name), _tie_margin())
-    buckets = _unit_costs(name, connectivity)
+    lists = None  # the heap, unless every g and h is an integer: then the bucket queue
+    if _unit_costs(name, connectivity):
+        lists = np.full((_k.LEVELS * (sum(grid.shape) - 2), 2), -1, np.int64)
     n = grid.blocked.size
     expanded = queued = None
     if trace:  # each cell is queued once, but may be expanded again (inconsistent heuristic)
         expanded, queued = np.empty(n, np.int64), np.empty(n, np.int64)
     while True:
-        g = np.zeros(n, np.float64)  # calloc: the OS backs only the pages the search touches
-        parent = np.zeros(n, np.uint8)
-        status, n_expanded, n_queued = _k.search(*args, g, parent, expanded, queued, buckets)
+        g = _lazy_zeros(n, np.float64)
+        parent = _lazy_zeros(n, np.uint8)
+        status, n_expanded, n_queued = _k.search(*args, g, parent, expanded, queued, lists)
         if status != _k.TRACE_FULL:
             break
         expanded = np.empty(2 * expanded.size, np.int64)
+        if lists is not None:
+            lists[:] = -1
     found = status == _k.FOUND
     extra = {"n_expanded": int(n_expanded), "n_queued": int(n_queued), "heuristic": name}
     distance = None
