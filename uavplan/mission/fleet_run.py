@@ -181,19 +181,24 @@ def fly_fleet(missions: Mapping[Any, Mission], clients: Mapping[Any, Any], *, mo
         executors[k] = DroneExecutor(missions[k], clients[k], log.writer(k), abort, policy=policy,
                                      before_step=before, clock=log.clock)
 
+    finished = {k: threading.Event() for k in ids}
+
     def fly(k: Any) -> None:
-        start.wait()
-        ex = executors[k]
         try:
-            results[k] = ex.run()
+            start.wait()
+            ex = executors[k]
+            try:
+                results[k] = ex.run()
+            finally:
+                if barrier is not None:
+                    barrier.leave(k)
+            if ex.error is not None:
+                errors.append(ex.error)
+                abort.set()
+            elif abort_all and results[k].state is DroneState.FAILED:
+                abort.set()
         finally:
-            if barrier is not None:
-                barrier.leave(k)
-        if ex.error is not None:
-            errors.append(ex.error)
-            abort.set()
-        elif abort_all and results[k].state is DroneState.FAILED:
-            abort.set()
+            finished[k].set()
 
     threads = [threading.Thread(target=fly, args=(k,), name=f"uavplan-mission-{k}", daemon=True) for k in ids]
     for t in threads:
@@ -202,20 +207,21 @@ def fly_fleet(missions: Mapping[Any, Mission], clients: Mapping[Any, Any], *, mo
     try:
         start.set()
         try:
-            _join(threads)
+            _wait_all(finished.values())
         except KeyboardInterrupt as exc:
             interrupted = True
             errors.insert(0, exc)
             abort.set()
             try:
-                _join(threads)
+                _wait_all(finished.values())
             except KeyboardInterrupt:  # a second Ctrl-C: stop the motors of whatever still flies
                 for c in clients.values():
                     if getattr(c, "airborne", False) and not getattr(c, "closed", False):
                         c.emergency()
-                _join(threads, limit=5.0)
+                _wait_all(finished.values(), limit=5.0)
     finally:
-        log.close()
+        if all(f.is_set() for f in finished.values()):
+            log.close()
     for k in ids:  # a thread that did not come back (second Ctrl-C): report where its machine stood
         if k not in results:
             results[k] = executors[k].result()
@@ -227,14 +233,17 @@ def fly_fleet(missions: Mapping[Any, Mission], clients: Mapping[Any, Any], *, mo
     return result
 
 
-def _join(threads: list[threading.Thread], limit: float | None = None) -> None:
-    """Wait for the threads in short slices, so that Ctrl-C is seen at once."""
+def _wait_all(events, limit: float | None = None) -> None:
+    """Wait for every drone's thread to say it is done, in short slices so that Ctrl-C is seen at once.
+
+    (Not ``Thread.join``: a ``KeyboardInterrupt`` inside ``join`` can leave ``is_alive()`` false
+    for a thread that still runs, and the fleet would be reported before its drones are down.)
+    """
     end = None if limit is None else time.monotonic() + limit
-    while any(t.is_alive() for t in threads):
-        if end is not None and time.monotonic() > end:
-            return
-        for t in threads:
-            t.join(0.05)
+    for event in events:
+        while not event.wait(0.05):
+            if end is not None and time.monotonic() > end:
+                return
 
 
 # ----------------------------------------------------------------- the emulator
