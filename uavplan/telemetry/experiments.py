@@ -20,9 +20,10 @@ from __future__ import annotations
 
 import dataclasses
 import gc
+import threading
 import time
 from collections.abc import Mapping
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -114,10 +115,127 @@ def send_times(outcomes: list, commands: tuple[str, ...], start_monotonic: float
     return times
 
 
+class FlightSession:
+    """A fleet flight on the emulator, recorded, that can run in the background.
+
+    :meth:`start` starts the emulator (one drone per mission, on its pad), the recorder
+    on the shared state receiver and, in a thread, the fleet run; it returns at once, so
+    a notebook can watch the flight live (:class:`uavplan.viz.live.LiveSupervisor` on
+    :attr:`recorder`) while other cells run. :meth:`wait` waits for the landing, closes
+    everything and returns the :class:`RecordedFlight`. The parameters are those of
+    :func:`fly_recorded`.
+    """
+
+    def __init__(self, report: Any, folder: str | Path, *, style: str = "thesis", time_scale: float = 20.0,
+                 seed: int = 0, drift: Drift | None = None, label: str = "", room_file: str | Path | None = None,
+                 tail_s: float = 1.0, method: str = "time") -> None:
+        self.report, self.folder, self.style = report, Path(folder), style
+        self.time_scale, self.seed, self.drift = float(time_scale), seed, drift or Drift()
+        self.label, self.room_file, self.tail_s, self.method = label, room_file, tail_s, method
+        self.missions = missions_for(report, style)
+        self.done = threading.Event()
+        self.recorder: Any = None
+        self.emulator: Any = None
+        self.clients: dict = {}
+        self.fleet: Any = None
+        self.error: BaseException | None = None
+        self._stack = ExitStack()
+        self._thread: threading.Thread | None = None
+        self._result: RecordedFlight | None = None
+
+    def start(self) -> FlightSession:
+        """Start the emulator, the recorder and the flight (returns at once)."""
+        from uavplan.fleet.plan_file import plan_to_dict
+        from uavplan.mission.fleet_run import emulated_fleet
+        from uavplan.telemetry.recorder import FlightRecorder
+
+        if self._thread is not None:
+            return self
+        emu, clients = self._stack.enter_context(
+            emulated_fleet(self.missions, time_scale=self.time_scale, seed=self.seed, drift=self.drift))
+        self.emulator, self.clients = emu, clients
+        try:
+            starts = {k: (*m.start_m, m.heading_deg) for k, m in self.missions.items()}
+            meta = {"label": self.label, "plan": plan_to_dict(self.report, self.room_file),
+                    "emulator": {"seed": self.seed, "time_scale": self.time_scale,
+                                 "drift": dataclasses.asdict(self.drift), "envelope": dataclasses.asdict(emu.envelope)}}
+            self.recorder = FlightRecorder(self.folder, {c.host: k for k, c in clients.items()},
+                                           time_scale=self.time_scale, starts=starts, start_monotonic=emu.clock.start,
+                                           metadata=meta)
+            self.recorder.attach(next(iter(clients.values())).receiver)
+        except BaseException:
+            self._stack.close()
+            raise
+        self._thread = threading.Thread(target=self._fly, name="uavplan-flight-session", daemon=True)
+        self._thread.start()
+        return self
+
+    def _fly(self) -> None:
+        from uavplan.mission.fleet_run import fly_fleet
+
+        rec, emu, clients = self.recorder, self.emulator, self.clients
+        try:
+            self.fleet = fly_fleet(self.missions, clients, mode="parallel", log_dir=self.folder / "events")
+            time.sleep(self.tail_s / self.time_scale)
+            rec.note(mission=_mission_meta(self.missions, clients, rec, self.style),
+                     fleet={str(k): {"state": str(r.state), "steps_done": r.steps_done, "steps_total": r.steps_total,
+                                     "time_taken_s": r.time_taken_s, "predicted_s": r.predicted_s,
+                                     "reason": r.reason} for k, r in self.fleet.results.items()})
+            rec.add_truth({k: emu.truth(c.host) for k, c in clients.items()})
+        except BaseException as exc:  # handed to wait()
+            self.error = exc
+        finally:
+            rec.close()
+            self.done.set()
+
+    @property
+    def running(self) -> bool:
+        return self._thread is not None and not self.done.is_set()
+
+    def wait(self, timeout: float | None = None) -> RecordedFlight:
+        """Wait for the flight to end (``timeout`` wall s), close the emulator, read and analyse the log.
+
+        Raises
+        ------
+        TimeoutError
+            The flight did not end in time (it goes on; call again).
+        """
+        from uavplan.telemetry.analysis import analyze
+        from uavplan.telemetry.export import read_flight
+
+        if self._result is not None:
+            return self._result
+        if self._thread is None:
+            raise RuntimeError("flight session: start() it first")
+        if not self.done.wait(timeout):
+            raise TimeoutError(f"flight {self.label or self.folder} still flying after {timeout} s")
+        self._thread.join()
+        self._stack.close()
+        if self.error is not None:
+            raise self.error
+        log = read_flight(self.folder)
+        self._result = RecordedFlight(self.label, self.style, self.folder, log,
+                                      analyze(log, method=self.method, label=self.label), self.missions, self.fleet)
+        return self._result
+
+    def __enter__(self) -> FlightSession:
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        if self._thread is not None and self._result is None:
+            try:
+                self.wait()
+            except BaseException:
+                if exc[0] is None:
+                    raise
+
+
 def fly_recorded(report: Any, folder: str | Path, *, style: str = "thesis", time_scale: float = 20.0,
                  seed: int = 0, drift: Drift | None = None, label: str = "", room_file: str | Path | None = None,
                  tail_s: float = 1.0, method: str = "time") -> RecordedFlight:
     """Fly every planned drone of ``report`` on the emulator, record and analyse the flight.
+
+    Blocks until every drone has landed (without garbage-collector pauses meanwhile).
 
     Parameters
     ----------
@@ -136,36 +254,11 @@ def fly_recorded(report: Any, folder: str | Path, *, style: str = "thesis", time
     method : {"time", "nearest"}
         Alignment of the analysis.
     """
-    from uavplan.fleet.plan_file import plan_to_dict
-    from uavplan.mission.fleet_run import emulated_fleet, fly_fleet
-    from uavplan.telemetry.analysis import analyze
-    from uavplan.telemetry.export import read_flight
-    from uavplan.telemetry.recorder import FlightRecorder
-
-    folder = Path(folder)
-    missions = missions_for(report, style)
-    drift = drift or Drift()
-    with _no_gc_pauses(), emulated_fleet(missions, time_scale=time_scale, seed=seed, drift=drift) as (emu, clients):
-        receiver = next(iter(clients.values())).receiver
-        starts = {k: (*m.start_m, m.heading_deg) for k, m in missions.items()}
-        meta = {"label": label, "plan": plan_to_dict(report, room_file),
-                "emulator": {"seed": seed, "time_scale": time_scale, "drift": dataclasses.asdict(drift),
-                             "envelope": dataclasses.asdict(emu.envelope)}}
-        rec = FlightRecorder(folder, {c.host: k for k, c in clients.items()}, time_scale=time_scale, starts=starts,
-                             start_monotonic=emu.clock.start, metadata=meta)
-        try:
-            rec.attach(receiver)
-            fleet = fly_fleet(missions, clients, mode="parallel", log_dir=folder / "events")
-            time.sleep(tail_s / time_scale)
-            rec.note(mission=_mission_meta(missions, clients, rec, style),
-                     fleet={str(k): {"state": str(r.state), "steps_done": r.steps_done, "steps_total": r.steps_total,
-                                     "time_taken_s": r.time_taken_s, "predicted_s": r.predicted_s,
-                                     "reason": r.reason} for k, r in fleet.results.items()})
-            rec.add_truth({k: emu.truth(c.host) for k, c in clients.items()})
-        finally:
-            rec.close()
-    log = read_flight(folder)
-    return RecordedFlight(label, style, folder, log, analyze(log, method=method, label=label), missions, fleet)
+    session = FlightSession(report, folder, style=style, time_scale=time_scale, seed=seed, drift=drift, label=label,
+                            room_file=room_file, tail_s=tail_s, method=method)
+    with _no_gc_pauses():
+        session.start()
+        return session.wait()
 
 
 @contextmanager
