@@ -220,18 +220,15 @@ def _plan_in_order(voxel_map: Any, by_id: dict, order: tuple, limits: FlightLimi
 def _pad_failure(voxel_map: Any, task: DroneTask, band: LayerBand) -> DroneFailure | None:
     """Pads outside the room, or obstacles on a pad or in its column (order-independent)."""
     nx, ny, _ = voxel_map.shape
-    climb, descent = None, None
     for role, pad in (("start", task.start_cell), ("goal", task.goal_cell)):
         if not (0 <= pad[0] < nx and 0 <= pad[1] < ny):
             return DroneFailure(task.id, Reason.OUTSIDE_ROOM, f"drone {task.id!r}: its {role} pad {pad} is outside "
                                 f"the room's floor of {nx} x {ny} voxels", task.start_cell, task.goal_cell, pad)
-    climb, descent = vs.pad_columns(task.start_cell, task.goal_cell, band)
-    for role, column in (("start", climb), ("goal", descent[::-1])):
-        for voxel in column:
-            if voxel_map.blocked[voxel]:
-                part = "pad" if voxel[2] == 0 else ("climb column" if role == "start" else "descent column")
-                return DroneFailure(task.id, Reason.PAD_BLOCKED, f"drone {task.id!r}: an obstacle blocks its {role} "
-                                    f"{part} at voxel {voxel}", task.start_cell, task.goal_cell, voxel)
+    problem = vs.blocked_column_voxel(voxel_map.blocked, task.start_cell, task.goal_cell, band)
+    if problem is not None:
+        role, voxel, part = problem
+        return DroneFailure(task.id, Reason.PAD_BLOCKED, f"drone {task.id!r}: an obstacle blocks its {role} "
+                            f"{part} at voxel {voxel}", task.start_cell, task.goal_cell, voxel)
     return None
 
 

@@ -148,6 +148,21 @@ def pad_columns(start_cell: Sequence[int], goal_cell: Sequence[int], band: Layer
     return climb, descent
 
 
+def blocked_column_voxel(blocked: np.ndarray, start_cell: Sequence[int], goal_cell: Sequence[int],
+                         band: LayerBand) -> tuple[str, Voxel, str] | None:
+    """The first occupied voxel of the climb column, else of the descent column (from the floor up).
+
+    Returns ``(role, voxel, part)``, e.g. ``("start", (0, 0, 2), "climb column")`` or
+    ``("goal", (5, 5, 0), "pad")``; None when both columns are free.
+    """
+    climb, descent = pad_columns(start_cell, goal_cell, band)
+    for role, column, kind in (("start", climb, "climb column"), ("goal", descent[::-1], "descent column")):
+        for voxel in column:
+            if blocked[voxel]:
+                return role, voxel, "pad" if voxel[2] == 0 else kind
+    return None
+
+
 def plan_route(voxel_map: Any, start_cell: Sequence[int], goal_cell: Sequence[int],
                limits: FlightLimits | str = TELLO, *, extra_blocked: np.ndarray | None = None,
                connectivity: int | None = None, engine: str = "kernel", trace: bool = False) -> VoxelRoute:
@@ -197,13 +212,12 @@ def plan_route(voxel_map: Any, start_cell: Sequence[int], goal_cell: Sequence[in
         if not (0 <= i < nx and 0 <= j < ny):
             return VoxelRoute(False, band=band, reason=OUTSIDE_ROOM, where=role, cell=(i, j),
                               message=f"the {role} pad {(i, j)} is outside the room's {nx} x {ny} floor")
+    problem = blocked_column_voxel(blocked, start_cell, goal_cell, band)
+    if problem is not None:
+        role, voxel, part = problem
+        return VoxelRoute(False, band=band, reason=COLUMN_BLOCKED, where=role, cell=voxel,
+                          message=f"the {role} {part} is blocked at voxel {voxel}")
     climb, descent = pad_columns(start_cell, goal_cell, band)
-    for role, column, kind in (("start", climb, "climb column"), ("goal", descent[::-1], "descent column")):
-        for voxel in column:
-            if blocked[voxel]:
-                what = f"the {role} pad {column[0][:2]}" if voxel[2] == 0 else f"the {kind} above the {role} pad"
-                return VoxelRoute(False, band=band, reason=COLUMN_BLOCKED, where=role, cell=voxel,
-                                  message=f"{what} is blocked at voxel {voxel}")
     allowed = cruise_blocked(blocked, band, limits.support_below)
     for role, voxel in (("start", climb[-1]), ("goal", descent[0])):
         if allowed[voxel]:  # only the support rule can refuse a free column voxel here
