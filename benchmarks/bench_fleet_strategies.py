@@ -31,6 +31,7 @@ Not a test: speed is never asserted.
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import time
 from pathlib import Path
@@ -233,11 +234,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--maps", nargs="+", default=MAPS)
     ap.add_argument("--agents-2d", type=int, nargs="+", default=[5, 10, 20])
     ap.add_argument("--no-2d", action="store_true", help="skip part 2")
+    ap.add_argument("--json", metavar="ROWS.json", help="also write part 1's rows (one per scenario and strategy)")
     args = ap.parse_args(argv)
     if args.quick:
         args.seeds, args.densities, args.drones = 2, [0.1, 0.3], [4, 8, 16]
         args.cbs_limit_s, args.maps, args.agents_2d = 2.0, ["empty-8-8", "random-32-32-10"], [5, 10]
-    part_drones(args)
+    rows = part_drones(args)
+    if args.json:
+        Path(args.json).write_text(json.dumps(rows, indent=1) + "\n")
     if not args.no_2d:
         part_2d(args)
     return 0
