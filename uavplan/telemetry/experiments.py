@@ -177,7 +177,7 @@ class FlightSession:
         try:
             self.fleet = fly_fleet(self.missions, clients, mode="parallel", log_dir=self.folder / "events")
             time.sleep(self.tail_s / self.time_scale)
-            rec.note(mission=_mission_meta(self.missions, clients, rec, self.style),
+            rec.note(mission=mission_metadata(self.missions, clients, rec, self.style),
                      fleet={str(k): {"state": str(r.state), "steps_done": r.steps_done, "steps_total": r.steps_total,
                                      "time_taken_s": r.time_taken_s, "predicted_s": r.predicted_s,
                                      "reason": r.reason} for k, r in self.fleet.results.items()})
@@ -281,7 +281,12 @@ def _no_gc_pauses():
             gc.enable()
 
 
-def _mission_meta(missions: Mapping, clients: Mapping, rec: Any, style: str) -> dict:
+def mission_metadata(missions: Mapping, clients: Mapping, rec: Any, style: str) -> dict:
+    """The ``mission`` metadata of a flight (see :func:`uavplan.telemetry.analysis.references_from_meta`).
+
+    ``missions`` and ``clients`` are keyed by drone id; the send times come from each
+    client's outcomes, in ``rec``'s time base.
+    """
     drones = {}
     for k, m in missions.items():
         drones[str(k)] = {

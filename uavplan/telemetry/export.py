@@ -211,12 +211,14 @@ def write_xlsx(log: FlightLog, path: str | Path) -> Path:
 
 
 def _read_xlsx(path: Path) -> FlightLog:
+    import zipfile
+
     import pandas as pd
 
     try:
         sheets = pd.read_excel(path, sheet_name=None, engine="openpyxl",
                                dtype={c: str for c, (d, _) in SCHEMA.items() if d == "str"})
-    except (ValueError, OSError, KeyError) as exc:
+    except (ValueError, OSError, KeyError, zipfile.BadZipFile) as exc:
         raise InvalidInputError(f"not a readable workbook ({exc})") from None
     if "telemetry" not in sheets:
         raise InvalidInputError("no sheet 'telemetry'")
