@@ -200,10 +200,8 @@ def run(args: argparse.Namespace, client_factory: Callable | None = None) -> int
     if not missions:
         print("no drone to fly")
         return EXIT_SOME_FAILED
-    for m in missions.values():
-        for note in m.notes:
-            print(f"drone {m.drone_id}: note: {note}")
-            break
+    for note in dict.fromkeys(n for m in missions.values() for n in m.notes):
+        print(f"note: {note}")
     if args.emulate:
         from uavplan.tello.emulator import Drift, FaultConfig
 
