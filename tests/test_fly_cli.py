@@ -125,6 +125,18 @@ def test_bad_hosts_exit_2_without_sending(plan_file, capsys, loopback_only):
     assert loopback_only.destinations == set()
 
 
+def test_real_addresses_are_refused_under_loopback_only(plan_file, capsys, monkeypatch, loopback_only):
+    """CI sets UAVPLAN_LOOPBACK_ONLY=1: the client refuses a real address before any socket exists
+    (and the guard of this file would stop a datagram anyway)."""
+    monkeypatch.setenv("UAVPLAN_LOOPBACK_ONLY", "1")
+    out, _ = plan_file
+    hosts = ",".join(f"192.168.100.{10 + k}" for k in (1, 2, 3, 4))
+    assert main(["fly", str(out), "--hosts", hosts, "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("uavplan fly: error:") and ("outside 127.0.0.0/8" in err or "wildcard address" in err)
+    assert loopback_only.destinations == set() and loopback_only.wildcard_binds == []
+
+
 def test_real_hosts_are_flown_by_id_through_an_injected_client_factory(plan_with_failure, capsys):
     """No test sends to a real address: the factory stands one emulated loopback drone in for each
     requested address (192.168.100.1N -> 127.0.100.1N) and the flight goes there."""

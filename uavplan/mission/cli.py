@@ -215,9 +215,14 @@ def run(args: argparse.Namespace, client_factory: Callable | None = None) -> int
         fleet = (client_factory or real_drones)(hosts)
     where = "emulator" if args.emulate else "drones"
     print(f"flying {len(missions)} drone(s) on the {where} ({args.style} style, {args.mode}); Ctrl-C lands them all")
-    with fleet as (_, clients):
-        result = fly_fleet(missions, clients, mode=args.mode, abort_all=args.abort_all, policy=RecoveryPolicy(),
-                           log_dir=args.events, on_event=None if args.quiet else _printer(missions), reraise=False)
+    try:
+        with fleet as (_, clients):
+            result = fly_fleet(missions, clients, mode=args.mode, abort_all=args.abort_all, policy=RecoveryPolicy(),
+                               log_dir=args.events, on_event=None if args.quiet else _printer(missions),
+                               reraise=False)
+    except InvalidInputError as exc:  # an address refused, a port in use: nothing was flown
+        print(f"uavplan fly: error: {exc}", file=sys.stderr)
+        return EXIT_INVALID
     print(result.table())
     if args.events:
         print(f"event logs in {args.events}/drone-<id>.jsonl")
