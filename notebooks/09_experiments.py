@@ -129,7 +129,7 @@ for env, f in first.items():
     plot_rmse(table, axes[1], title=f"Fig. {fig_rmse}: room {env}, RMSE of the odometry")
     plot_rmse(table, axes[2], which="rmse_true", title=f"room {env}, RMSE of the true pose")
     fig.tight_layout()
-    save_figure(fig, f"09_fig{fig_time}_{fig_rmse}_times_rmse_env{env}")
+    save_figure(fig, f"09_fig{fig_time}_fig{fig_rmse}_times_rmse_env{env}")
     axes = plot_heights(f.log.frame, references=refs, title=f"Fig. {fig_h}: room {env}, heights (plan dashed)")
     save_figure(axes[0].figure, f"09_fig{fig_h}_heights_env{env}")
 
@@ -235,4 +235,5 @@ assert (steady["rmse_true_total_cm"] < 3.0).all()  # and, in time, keep the plan
 assert (steady["odometry_total_cm"] < 5.0).all()  # odometry without drift within the stated bound
 assert results[results["drift"]]["rmse_true_total_cm"].median() > 5 * exact["rmse_true_total_cm"].median()
 assert (growth["per_metre"] > 0).all()  # the odometry error grows with distance
-assert (styles["compact_flight_time_s"] <= styles["thesis_flight_time_s"] + 0.5).all()  # no turns: never slower
+turns = styles[styles["thesis_turns"] > 0]
+assert (turns["compact_flight_time_s"] < turns["thesis_flight_time_s"]).all()  # no turns to fly: shorter flights

@@ -26,6 +26,7 @@ import argparse
 import json
 import math
 import os
+import re
 import time
 from pathlib import Path
 from typing import Any
@@ -95,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
             execute(path, out=out / "notebooks" / f"{path.stem}.ipynb", figures_dir=figures.resolve(), env=env)
             status = "ok"
         except Exception as exc:  # a failed notebook is reported, the others still run
-            status = f"FAILED: {type(exc).__name__}: {str(exc).strip().splitlines()[-1][:200]}"
+            status = f"FAILED: {failure_text(exc)}"
         rows.append((path.stem, status, time.perf_counter() - t0))
     _write_report(out, rows, sorted(figures.glob("*.png")) if figures.is_dir() else [],
                   sorted(tables.glob("*.csv")) if tables.is_dir() else [], args.fast)
@@ -104,6 +105,24 @@ def run(args: argparse.Namespace) -> int:
         print(f"{name:<32} {status:<8} {secs:6.1f} s")
     print(f"report: {out / 'report.md'}")
     return 1 if failed else 0
+
+
+_ANSI = re.compile(r"\x1b\[[0-9;]*m")
+
+
+def failure_text(exc: BaseException) -> str:
+    """One line saying why a notebook failed: the error and, for a cell error, the failing line.
+
+    >>> failure_text(ValueError("bad\\n----> 3 assert x == 2  # the check\\nAssertionError: "))
+    'ValueError: AssertionError: (at: assert x == 2  # the check)'
+    """
+    lines = [_ANSI.sub("", line).strip() for line in str(exc).strip().splitlines()]
+    last = lines[-1] if lines else ""
+    marked = [line for line in lines if line.startswith("---->")]
+    where = ""
+    if marked:
+        where = " (at: " + re.sub(r"^---->\s*\d*\s*", "", marked[-1])[:160] + ")"
+    return f"{type(exc).__name__}: {last[:200]}{where}".replace("|", "/")
 
 
 def _cell(value: Any, digits: int) -> str:
