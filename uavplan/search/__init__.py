@@ -11,13 +11,17 @@ All three take a graph (a grid, a roadmap, any neighbours function) and return a
 """
 
 from uavplan.search.astar import astar
+from uavplan.search.check import check_route, separation_problems
 from uavplan.search.dijkstra import dijkstra
 from uavplan.search.grassfire import grassfire
 from uavplan.search.grid import GridGraph, neighbour_offsets
 from uavplan.search.heuristics import HEURISTICS, euclidean, manhattan, octile, zero
+from uavplan.search.kernel import grid_astar, grid_dijkstra
 from uavplan.search.result import SearchResult
+from uavplan.search.voxel import VoxelRoute, plain_astar, plan_route
 
 __all__ = [
-    "HEURISTICS", "GridGraph", "SearchResult", "astar", "dijkstra", "euclidean", "grassfire",
-    "manhattan", "neighbour_offsets", "octile", "zero",
+    "HEURISTICS", "GridGraph", "SearchResult", "VoxelRoute", "astar", "check_route", "dijkstra", "euclidean",
+    "grassfire", "grid_astar", "grid_dijkstra", "manhattan", "neighbour_offsets", "octile", "plain_astar", "plan_route",
+    "separation_problems", "zero",
 ]
