@@ -8,6 +8,9 @@
   :mod:`uavplan.mission.fleet_run` a fleet of them; :mod:`uavplan.mission.cli` is ``uavplan fly``.
 """
 
+from uavplan.mission.events import EventLog, read_events
+from uavplan.mission.executor import TRANSITIONS, DroneResult, DroneState, RecoveryPolicy
+from uavplan.mission.fleet_run import FleetResult, emulated_fleet, fly_fleet
 from uavplan.mission.geofence import Geofence
 from uavplan.mission.mission import Mission, MissionError, MissionStep
 from uavplan.mission.plan_input import FlightPlan
@@ -15,5 +18,8 @@ from uavplan.mission.replay import Replay, ReplayState, replay
 from uavplan.mission.timing import DEFAULT_TIMING, TimingModel
 from uavplan.mission.translate import STYLES, route_time_s, to_mission
 
-__all__ = ["DEFAULT_TIMING", "STYLES", "FlightPlan", "Geofence", "Mission", "MissionError", "MissionStep", "Replay",
-           "ReplayState", "TimingModel", "replay", "route_time_s", "to_mission"]
+__all__ = [
+    "DEFAULT_TIMING", "STYLES", "TRANSITIONS", "DroneResult", "DroneState", "EventLog", "FleetResult", "FlightPlan",
+    "Geofence", "Mission", "MissionError", "MissionStep", "RecoveryPolicy", "Replay", "ReplayState", "TimingModel",
+    "emulated_fleet", "fly_fleet", "read_events", "replay", "route_time_s", "to_mission",
+]
