@@ -127,3 +127,34 @@ def test_stops_by_itself_when_the_flight_ends_and_saves_csv_and_xlsx(recording):
     sup.stop()  # idempotent
     with pytest.raises(ValueError, match="mode"):
         LiveSupervisor(rec, mode="vr")
+
+
+INTERACTIVE = """
+import tempfile, time
+from uavplan.telemetry.recorder import FlightRecorder
+from uavplan.telemetry.simulate import simulate_flight
+from uavplan.viz.live import LiveSupervisor
+rec = FlightRecorder(tempfile.mkdtemp() + "/f", {"127.0.0.11": 1}, start_monotonic=0.0)
+for r in simulate_flight(["takeoff", "land"]).records:
+    rec.feed(r)
+shown = []
+sup = LiveSupervisor(rec, display=lambda obj, **kw: shown.append(type(obj).__name__)).start()
+time.sleep(1.0)
+sup.stop()
+rec.close()
+print(sup.mode, type(sup.figure.canvas).__module__, sup.frames, len(sup.errors), shown)
+"""
+
+
+def test_under_ipympl_the_canvas_itself_is_shown_and_redrawn():
+    """With ``%matplotlib widget`` (the ipympl backend) the figure is the interactive canvas widget."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, MPLBACKEND="module://ipympl.backend_nbagg")
+    r = subprocess.run([sys.executable, "-c", INTERACTIVE], capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    mode, module, frames, errors, shown = r.stdout.split(maxsplit=4)
+    assert (mode, module, errors) == ("interactive", "ipympl.backend_nbagg", "0")
+    assert int(frames) >= 2 and "VBox" in shown  # the canvas and the save button, in one box
