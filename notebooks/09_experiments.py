@@ -217,12 +217,24 @@ print(f"compact style lower for {share:.0%} of the drones; mean true RMSE {mean_
       f"{turn_compact:.1f} cm")
 by_turns = results[results["drift"] & (results["style"] == "thesis")].groupby("turns")["rmse_true_total_cm"].mean()
 print("thesis style, mean true RMSE [cm] by number of turns:", by_turns.round(1).to_dict())
+# paired by room, drone and seed (the same drift draws), for the drones whose thesis-style mission turns
+pairs = results[results["drift"]].pivot_table(index=["environment", "drone", "seed"], columns="style",
+                                               values=["rmse_true_total_cm", "turns"])
+turned = pairs[pairs[("turns", "thesis")] > 0]
+gain = turned[("rmse_true_total_cm", "thesis")] - turned[("rmse_true_total_cm", "compact")]
+spread = gain.std(ddof=1) / np.sqrt(len(gain)) if len(gain) > 1 else float("nan")
+verdict = ("lowers" if gain.mean() > 2 * spread else "raises" if gain.mean() < -2 * spread else
+           "does not clearly change")
+print(f"over {len(gain)} paired flights of turning drones the compact style {verdict} the true RMSE: "
+      f"{gain.mean():+.1f} cm on average (standard error {spread:.1f} cm)")
 
 # %% [markdown]
 # Read these numbers for what they are: the emulator's drift grows with flight time, so
-# a style that flies the same route in less time meets less of it; whether a real Tello
-# also loses accuracy in its turns (as the thesis's measurements suggest) is not
-# something an emulator with our drift model can confirm or refute.
+# a style that flies the same route in less time meets less of it, and a route with more
+# direction changes takes longer in the thesis's style. Whether a real Tello also loses
+# accuracy in the turns themselves (as the thesis's measurements suggest) is not something
+# an emulator with our drift model can confirm or refute: that takes real drones and an
+# external reference (a motion-capture system, or the mission pads).
 
 # %% [markdown]
 # ## Checks

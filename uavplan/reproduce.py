@@ -98,8 +98,8 @@ def run(args: argparse.Namespace) -> int:
         except Exception as exc:  # a failed notebook is reported, the others still run
             status = f"FAILED: {failure_text(exc)}"
         rows.append((path.stem, status, time.perf_counter() - t0))
-    _write_report(out, rows, sorted(figures.glob("*.png")) if figures.is_dir() else [],
-                  sorted(tables.glob("*.csv")) if tables.is_dir() else [], args.fast)
+    _write_report(out, rows, _in_order(figures.glob("*.png")) if figures.is_dir() else [],
+                  _in_order(tables.glob("*.csv")) if tables.is_dir() else [], args.fast)
     failed = [r for r in rows if r[1] != "ok"]
     for name, status, secs in rows:
         print(f"{name:<32} {status:<8} {secs:6.1f} s")
@@ -123,6 +123,11 @@ def failure_text(exc: BaseException) -> str:
     if marked:
         where = " (at: " + re.sub(r"^---->\s*\d*\s*", "", marked[-1])[:160] + ")"
     return f"{type(exc).__name__}: {last[:200]}{where}".replace("|", "/")
+
+
+def _in_order(paths: Any) -> list[Path]:
+    """By notebook (the name's number), then in the order the notebook wrote them."""
+    return sorted(paths, key=lambda p: (p.stem.split("_")[0], p.stat().st_mtime_ns, p.name))
 
 
 def _cell(value: Any, digits: int) -> str:
