@@ -20,8 +20,7 @@ from uavplan.mission.executor import TRANSITIONS, DroneState
 from uavplan.mission.fleet_run import emulated_fleet, fly_fleet
 from uavplan.tello.emulator import Drift, FaultConfig
 from uavplan.tello.protocol import parse_command
-from uavplan.tello.registry import open_objects
-from uavplan.tello.testing import LoopbackGuard
+from uavplan.tello.testing import loopback_session
 from uavplan.world.rooms import Room
 
 pytestmark = pytest.mark.udp
@@ -35,11 +34,9 @@ EDGES = {(t.source.value, t.trigger, t.target.value) for t in TRANSITIONS}
 
 @pytest.fixture(autouse=True)
 def loopback_only():
-    with LoopbackGuard() as guard:
+    """Nothing sent outside 127.0.0.0/8, nothing left open, no mission thread left running."""
+    with loopback_session(thread_prefix="uavplan-mission") as guard:
         yield guard
-    assert guard.violations == []
-    assert open_objects() == [], "a client, receiver or emulator was left open"
-    assert not [t.name for t in threading.enumerate() if t.name.startswith("uavplan-mission")]
 
 
 @functools.cache
