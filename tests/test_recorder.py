@@ -53,8 +53,13 @@ def test_a_killed_recorder_leaves_every_line_up_to_the_last_second(tmp_path):
     reports = []
     try:
         assert json.loads(child.stdout.readline()).get("ready"), "the child did not start"
-        started = time.monotonic()
-        while time.monotonic() - started < 2.5:
+        give_up = time.monotonic() + 60.0
+        while time.monotonic() < give_up:  # until every drone has streamed for a while
+            reports.append(json.loads(child.stdout.readline()))
+            if min(reports[-1]["counts"].values()) >= 25:
+                break
+        streaming = time.monotonic()
+        while time.monotonic() - streaming < 1.5:  # then, mid-flight, 1.5 s more
             reports.append(json.loads(child.stdout.readline()))
         killed_at = time.monotonic()
         child.send_signal(signal.SIGKILL)
@@ -71,7 +76,7 @@ def test_a_killed_recorder_leaves_every_line_up_to_the_last_second(tmp_path):
     promised = old[-1]["counts"]
     counts = log.frame.groupby("host").size().to_dict()
     for host, n in promised.items():
-        assert n > 20, "the drones were not streaming"
+        assert n >= 25, "the drones were not streaming"
         assert counts.get(host, 0) >= n, (host, counts, promised)
     # and each drone's lines are whole and in order
     for _host, part in log.frame.groupby("host"):
