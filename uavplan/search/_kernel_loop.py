@@ -111,7 +111,65 @@ def before(fa, ha, sa, fb, hb, sb):
 
 
 @jit
-def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g, parent, expanded, queued, lists):
+def sift_up(heap, pos, i, g, h, seq, cell):
+    """Put the row ``[g, h, seq, cell]`` into the hole at ``i``, moving larger parents
+    down until it fits; returns where it went. ``pos`` (or None) follows every row."""
+    f = g + h
+    while i > 0:
+        up = (i - 1) >> 1
+        if not before(f, h, seq, heap[up, 0] + heap[up, 1], heap[up, 1], heap[up, 2]):
+            break
+        heap[i, 0] = heap[up, 0]
+        heap[i, 1] = heap[up, 1]
+        heap[i, 2] = heap[up, 2]
+        heap[i, 3] = heap[up, 3]
+        if pos is not None:
+            pos[np.int64(heap[i, 3])] = i + 1
+        i = up
+    heap[i, 0] = g
+    heap[i, 1] = h
+    heap[i, 2] = seq
+    heap[i, 3] = cell
+    if pos is not None:
+        pos[np.int64(cell)] = i + 1
+    return i
+
+
+@jit
+def sift_down(heap, pos, i, n, g, h, seq, cell):
+    """Put the row ``[g, h, seq, cell]`` into the hole at ``i`` of a heap of ``n`` rows,
+    moving smaller children up until it fits. ``pos`` (or None) follows every row."""
+    f = g + h
+    while True:
+        c = 2 * i + 1
+        if c >= n:
+            break
+        fc = heap[c, 0] + heap[c, 1]
+        if c + 1 < n:
+            fr = heap[c + 1, 0] + heap[c + 1, 1]
+            if before(fr, heap[c + 1, 1], heap[c + 1, 2], fc, heap[c, 1], heap[c, 2]):
+                c += 1
+                fc = fr
+        if not before(fc, heap[c, 1], heap[c, 2], f, h, seq):
+            break
+        heap[i, 0] = heap[c, 0]
+        heap[i, 1] = heap[c, 1]
+        heap[i, 2] = heap[c, 2]
+        heap[i, 3] = heap[c, 3]
+        if pos is not None:
+            pos[np.int64(heap[i, 3])] = i + 1
+        i = c
+    heap[i, 0] = g
+    heap[i, 1] = h
+    heap[i, 2] = seq
+    heap[i, 3] = cell
+    if pos is not None:
+        pos[np.int64(cell)] = i + 1
+
+
+@jit
+def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g, parent, expanded, queued, lists,
+           pos):
     """Best-first search on the flat grid.
 
     Parameters
@@ -135,6 +193,10 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
     lists : int64[LEVELS * (n0 + n1 + n2 - 2), 2] filled with -1, or None
                           the bucket queue's lists (integer costs and heuristic only);
                           ``None`` compiles the heap version
+    pos : int32[:] or None
+                          zeroed; heap mode only: ``pos[cell] - 1`` is the cell's heap row (0:
+                          none), so that a cheaper route updates the cell's entry instead of
+                          adding one (``None``: add one, and skip stale entries when popped)
 
     Returns
     -------
@@ -185,10 +247,7 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
         level[lv, 1] = 1
         used_rows = 1
     else:
-        heap[0, 0] = 0.0
-        heap[0, 1] = h_start
-        heap[0, 2] = 0.0
-        heap[0, 3] = start
+        sift_up(heap, pos, 0, 0.0, h_start, 0.0, start)
     size = 1
     seq = 1.0
     n_expanded = 0
@@ -234,34 +293,11 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
             else:
                 gi = heap[0, 0]
                 node = np.int64(heap[0, 3])
-                last = size - 1  # sift the last row down from the root
-                lg = heap[last, 0]
-                lh = heap[last, 1]
-                ls = heap[last, 2]
-                lc = heap[last, 3]
-                lf = lg + lh
-                i = 0
-                while True:
-                    c = 2 * i + 1
-                    if c >= last:
-                        break
-                    fc = heap[c, 0] + heap[c, 1]
-                    if c + 1 < last:
-                        fr = heap[c + 1, 0] + heap[c + 1, 1]
-                        if before(fr, heap[c + 1, 1], heap[c + 1, 2], fc, heap[c, 1], heap[c, 2]):
-                            c += 1
-                            fc = fr
-                    if not before(fc, heap[c, 1], heap[c, 2], lf, lh, ls):
-                        break
-                    heap[i, 0] = heap[c, 0]
-                    heap[i, 1] = heap[c, 1]
-                    heap[i, 2] = heap[c, 2]
-                    heap[i, 3] = heap[c, 3]
-                    i = c
-                heap[i, 0] = lg
-                heap[i, 1] = lh
-                heap[i, 2] = ls
-                heap[i, 3] = lc
+                if pos is not None:
+                    pos[node] = 0
+                last = size - 1
+                if last > 0:
+                    sift_down(heap, pos, 0, last, heap[last, 0], heap[last, 1], heap[last, 2], heap[last, 3])
             size -= 1
 
             if gi > g[node]:
@@ -332,21 +368,13 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
                     if h_int < level[lv, 0]:
                         level[lv, 0] = h_int
                 else:
-                    f_other = new_g + h_other
-                    i = size  # sift the new row up from the end
-                    while i > 0:
-                        up = (i - 1) >> 1
-                        if not before(f_other, h_other, seq, heap[up, 0] + heap[up, 1], heap[up, 1], heap[up, 2]):
-                            break
-                        heap[i, 0] = heap[up, 0]
-                        heap[i, 1] = heap[up, 1]
-                        heap[i, 2] = heap[up, 2]
-                        heap[i, 3] = heap[up, 3]
-                        i = up
-                    heap[i, 0] = new_g
-                    heap[i, 1] = h_other
-                    heap[i, 2] = seq
-                    heap[i, 3] = other
+                    if pos is not None and pos[other] > 0:  # update its entry
+                        i = pos[other] - 1
+                        if sift_up(heap, pos, i, new_g, h_other, seq, other) == i:  # f tied, seq grew
+                            sift_down(heap, pos, i, size, new_g, h_other, seq, other)
+                        size -= 1  # (added back below)
+                    else:
+                        sift_up(heap, pos, size, new_g, h_other, seq, other)
                     fill = size + 1
                 size += 1
                 seq += 1.0

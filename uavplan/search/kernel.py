@@ -211,7 +211,7 @@ def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm) -> Sea
     s, t = grid.flat(start), grid.flat(goal)
     args = (grid.blocked, np.array(grid.shape, np.int64), s, t, grid.delta, grid.offset, grid.cost, grid.need,
             _code(name), _tie_margin())
-    lists = None  # the heap, unless every g and h is an integer: then the bucket queue
+    lists = pos = None  # the open list: a heap, unless every g and h is an integer
     if _unit_costs(name, connectivity):
         lists = np.full((_k.LEVELS * (sum(grid.shape) - 2), 2), -1, np.int64)
     n = grid.blocked.size
@@ -221,7 +221,9 @@ def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm) -> Sea
     while True:
         g = _lazy_zeros(n, np.float64)
         parent = _lazy_zeros(n, np.uint8)
-        status, n_expanded, n_queued = _k.search(*args, g, parent, expanded, queued, lists)
+        if lists is None and name != "zero":  # A*: cells improve while queued; update their entries
+            pos = _lazy_zeros(n, np.int32)
+        status, n_expanded, n_queued = _k.search(*args, g, parent, expanded, queued, lists, pos)
         if status != _k.TRACE_FULL:
             break
         expanded = np.empty(2 * expanded.size, np.int64)
