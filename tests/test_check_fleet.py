@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from uavplan.constraints import TELLO, FlightLimits
-from uavplan.fleet.check import check_mapf, check_schedules
+from uavplan.fleet.check import check_fleet, check_mapf, check_schedules
 from uavplan.fleet.timed import TimedRoute, TimedWaypoint
 from uavplan.world.voxel_map import VoxelMap
 
@@ -158,3 +158,18 @@ def test_mapf_rules():
     faults = check_mapf(free, [(0, 0), (2, 0)], [(1, 0), (0, 0)], [[(0, 0), (1, 0)], [(2, 0), (2, 0), (1, 0), (0, 0)]])
     assert faults == ["agents 0 and 1 are both on (1, 0) at tick 2"]
     assert check_mapf(free, [(0, 0)], [(2, 2)], [[(0, 0), (1, 1), (2, 2)]])[0].startswith("agent 0 jumps")
+
+
+def test_a_failed_drone_stands_on_its_pad():
+    from uavplan.fleet.report import DroneFailure, DronePlan, PlanReport, Reason
+    from uavplan.fleet.strategies import TimedPlanReport
+
+    a = flight("a", (0, 0), [(0, 0, 2), (1, 0, 2), (1, 0, 1)], (1, 0))  # lands on pad (1, 0)
+    plan = DronePlan("a", (0, 0), (1, 0), a.voxels, (), 0.0, 0.0, 0.0, 0.0, 0.0, 0, 0.0)
+    failed = DroneFailure("b", Reason.NO_ROUTE, "drone 'b': no route", (1, 0), (5, 5))
+    report = TimedPlanReport({"a": plan, "b": failed}, ("a", "b"), TELLO, 0.5, voxel_map=ROOM, schedules={"a": a})
+    c = check_fleet(report)
+    assert not c.ok and {c.conflicts[0].drone_a, c.conflicts[0].drone_b} == {"a", "b"}
+    assert check_fleet(report, standing_failures=False).ok
+    far = DroneFailure("b", Reason.NO_ROUTE, "drone 'b': no route", (4, 4), (5, 5))
+    assert check_fleet(PlanReport({"a": plan, "b": far}, ("a", "b"), TELLO, 0.5, voxel_map=ROOM)).ok

@@ -31,9 +31,10 @@ def test_plans_are_valid_and_the_first_agent_flies_as_if_alone(inst):
     blocked, starts, goals, seed = inst
     p = GridProblem(blocked, starts, goals)
     s = prioritized(p, try_orders=3, seed=seed)
-    paths = [[p.xy(n) for n in s.paths[a].nodes()] for a in sorted(s.paths)]
-    planned = sorted(s.paths)
-    assert check_mapf(blocked, [starts[a] for a in planned], [goals[a] for a in planned], paths) == []
+    # an agent without a path stays on its start: the others must not meet it there either
+    paths = [[p.xy(n) for n in s.paths[a].nodes()] if a in s.paths else [starts[a]] for a in range(len(starts))]
+    ends = [goals[a] if a in s.paths else starts[a] for a in range(len(starts))]
+    assert check_mapf(blocked, starts, ends, paths) == []
     first = s.order[0]
     if first in s.paths:
         assert s.paths[first].arrival == p.single_agent_cost(first)

@@ -96,7 +96,8 @@ class FleetCheck:
         return "; ".join(lines + list(self.problems))
 
 
-def check_fleet(report: Any, limits: Any = None, *, dt_s: float = 0.02, voxel_map: Any = None) -> FleetCheck:
+def check_fleet(report: Any, limits: Any = None, *, dt_s: float = 0.02, voxel_map: Any = None,
+                standing_failures: bool = True) -> FleetCheck:
     """Check a fleet plan over continuous time (see the module notes).
 
     Parameters
@@ -105,12 +106,16 @@ def check_fleet(report: Any, limits: Any = None, *, dt_s: float = 0.02, voxel_ma
         A timed report (with ``schedules``), or a time-less one: its routes are then flown
         at once from ``t = 0`` without waiting
         (:func:`~uavplan.fleet.timed.timed_route_from_route`), as the thesis flew them.
+        A drone that got no route stands on its start pad the whole time, and is checked
+        there too (unless ``standing_failures`` is False: failed drones are taken away).
     limits : FlightLimits, optional
         Separation, speed and heights (default ``report.limits``).
     dt_s : float
         Sampling step [s] (waypoint times and midpoints are sampled as well).
     voxel_map : VoxelMap, optional
         The room (default ``report.voxel_map``); without it, obstacles are not checked.
+    standing_failures : bool
+        Check the planned drones against the failed ones standing on their pads.
     """
     from uavplan.fleet.timed import timed_route_from_route
 
@@ -124,7 +129,19 @@ def check_fleet(report: Any, limits: Any = None, *, dt_s: float = 0.02, voxel_ma
             if vm is None:
                 raise ValueError(f"drone {k!r}: a time-less plan needs the voxel map to be scheduled")
             schedules[k] = timed_route_from_route(k, plan.route, vm, limits)
+    for k, failure in report.failures.items() if standing_failures else ():
+        if vm is not None and vm.inside((*failure.start_cell, 0)):
+            schedules[k] = standing(k, failure.start_cell, vm)
     return check_schedules(schedules, limits, vm, pads, dt_s)
+
+
+def standing(drone_id: Any, pad: Sequence[int], voxel_map: Any) -> Any:
+    """The schedule of a drone that stays on its pad (on the floor) the whole time."""
+    from uavplan.fleet.timed import TimedRoute, TimedWaypoint
+
+    x, y, _z = voxel_map.center((*pad, 0))
+    voxel = (int(pad[0]), int(pad[1]), 0)
+    return TimedRoute(drone_id, (TimedWaypoint(0.0, (x, y, float(voxel_map.origin[2])), voxel, "start"),))
 
 
 def check_schedules(schedules: dict, limits: Any, voxel_map: Any = None, pads: dict | None = None,

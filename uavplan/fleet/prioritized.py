@@ -97,20 +97,42 @@ def prioritized(problem: Any, order: Sequence[int] | None = None, *, try_orders:
 
 
 def plan_in_order(problem: Any, order: Sequence[int], max_expansions: int = MAX_EXPANSIONS) -> FleetSolution:
-    """One pass of prioritized planning in ``order``; a failed agent stays parked on its start."""
-    table = ReservationTable(problem)
-    paths, failures = {}, {}
+    """Prioritized planning in ``order``; an agent that gets no path stays on its start for good.
+
+    The agents planned before a failed one did not know it would stay, so when an agent
+    fails the pass is repeated with every failed agent on its start from the beginning
+    (the others plan round it), until a pass adds no new failure.
+    """
+    failures: dict = {}
     expanded = 0
-    for a in order:
-        r = spacetime_astar(problem, a, reservations=table, max_expansions=max_expansions)
-        expanded += r.expanded
-        if r.found:
-            paths[a] = r.path
-            table.add_path(r.path)
-        else:
-            failures[a] = r
+    while True:
+        table = ReservationTable(problem)
+        for a in failures:
             table.add_forever(problem.wait(problem.agents[a].start).segments[0], 0, a)
+        paths, new = {}, {}
+        for a in order:
+            if a in failures:
+                continue
+            r = spacetime_astar(problem, a, reservations=table, max_expansions=max_expansions)
+            expanded += r.expanded
+            if r.found:
+                paths[a] = r.path
+                table.add_path(r.path)
+            else:
+                new[a] = r
+                table.add_forever(problem.wait(problem.agents[a].start).segments[0], 0, a)
+        failures.update(new)
+        if not new or all(paths_safe_from(problem, paths, a) for a in new):
+            break
     return FleetSolution("prioritized", paths, failures, False, "", tuple(order), {"expanded": expanded})
+
+
+def paths_safe_from(problem: Any, paths: dict, agent: int) -> bool:
+    """Whether no path meets ``agent`` standing on its start for good."""
+    table = ReservationTable(problem)
+    table.add_forever(problem.wait(problem.agents[agent].start).segments[0], 0, agent)
+    return all(table.blocking(seg, t) is None for p in paths.values() for t, (_t0, _a, seg) in enumerate(p.per_tick())
+               ) and all(table.forever_blocker(p.parked.segments[0]) is None for p in paths.values())
 
 
 def score(solution: FleetSolution) -> tuple[int, int]:
