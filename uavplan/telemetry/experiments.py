@@ -297,13 +297,6 @@ def mission_metadata(missions: Mapping, clients: Mapping, rec: Any, style: str) 
     return {"style": style, "drones": drones}
 
 
-def flight_table(flights: list[RecordedFlight]) -> Any:
-    """All drones of several flights in one table (see :meth:`RecordedFlight.table`)."""
-    import pandas as pd
-
-    return pd.concat([f.table() for f in flights], ignore_index=True)
-
-
 def run_experiments(folder: str | Path, *, environments: tuple[int, ...] = (1, 2, 3),
                     styles: tuple[str, ...] = ("thesis", "compact"), seeds: tuple[int, ...] = (11,),
                     time_scale: float = 20.0, drift: Drift = EXPERIMENT_DRIFT, exact: bool = True,

@@ -17,7 +17,6 @@ a mission (the nominal motion the drone flies for its commands, Reibán 2021, Fi
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -199,9 +198,3 @@ def simulate_flight(commands: Sequence[str], *, start: Sequence[float] = (0.0, 0
     truth["monotonic"] = t0 + truth["t"]
     return SimulatedFlight(records, truth, sent, replies, segments, drone)
 
-
-def duration_of(flight: SimulatedFlight) -> float:
-    """Emulated seconds from the first command after ``command`` to the last reply."""
-    if len(flight.sent) < 2:
-        return 0.0
-    return flight.end_time - flight.sent[1][1] if math.isfinite(flight.end_time) else math.nan
