@@ -23,11 +23,17 @@
 # `setup.set(row, "start", "0, 2")` is typing into a field, `view.plan()` is the Plan button.
 
 # %%
+import os
+import tempfile
+from pathlib import Path
+
 import numpy as np
 
 import uavplan.data
-from uavplan.ui import DroneSetup, EnvironmentBuilder, PlanView
+from uavplan.ui import ControlPad, DroneSetup, EnvironmentBuilder, FlightPanel, PlanView
 from uavplan.world.rooms import Room
+
+FAST = os.environ.get("UAVPLAN_FAST") == "1"  # under test: the emulator runs faster, nothing else changes
 
 # %% [markdown]
 # ## The room, block by block (Fig. 48)
@@ -134,3 +140,86 @@ assert sorted(report.plans) == [1, 2, 3] and all(p.length_m == 5.0 for p in repo
 builder.undo()
 report = view.plan()
 assert report.all_planned
+
+# %% [markdown]
+# ## Fly the plan (Fig. 55)
+#
+# The flight panel connects to the UDP emulator on loopback (one emulated Tello EDU per
+# drone, on its start pad, at 127.0.0.11 …) or, with *drones at their addresses*, to real
+# drones on a router. After connecting it runs a preflight check per drone (battery, SDK
+# version, state arriving on port 8890). Take-off, Land and Fly plan are enabled only when
+# they make sense; EMERGENCY is always there. The line under the buttons gives every
+# drone's height (from its state's `tof`) four times a second, and the plots below it are
+# the supervisor's live heights and trajectories. *Save log* writes the recorded state
+# lines as CSV or XLSX.
+
+# %%
+panel = FlightPanel(view, setup, mode="emulator", time_scale=50.0 if FAST else 10.0)
+panel
+
+# %% [markdown]
+# The manual pad moves one airborne drone with `rc` (buttons, the keys once its canvas is
+# clicked, or a gamepad):
+
+# %%
+pad = ControlPad(panel)
+pad
+
+# %% [markdown]
+# Connect (the Connect button) and read the preflight table:
+
+# %%
+checks = panel.connect()
+{k: (c.battery_percent, c.sdk_version, c.ok) for k, c in checks.items()}
+
+# %%
+assert all(c.ok for c in checks.values())
+assert panel.buttons["takeoff"].disabled is False and panel.buttons["land"].disabled is True
+
+# %% [markdown]
+# Take-off: every drone climbs to about 0.8 m and hovers; then land.
+
+# %%
+panel.takeoff()
+heights = {k: r.height_cm for k, r in panel.control.readings().items()}
+print(heights)
+assert all(70 <= h <= 90 for h in heights.values()) and panel.buttons["takeoff"].disabled
+panel.land()
+
+# %% [markdown]
+# Fly the plan in the thesis's style (one axis per command, Table III):
+
+# %%
+result = panel.fly(style="thesis")
+print(result.table())
+
+# %% [markdown]
+# Every drone landed on its goal pad (the emulator knows where each drone really is):
+
+# %%
+assert result.all_landed
+for k, plan in report.plans.items():
+    truth = panel.control.emulator.truth(panel.control.hosts[k])
+    end = np.array([truth["x"][-1], truth["y"][-1], truth["z"][-1]])
+    assert np.allclose(end, plan.waypoints_m[-1], atol=0.05), (k, end)
+
+# %%
+out = Path(tempfile.mkdtemp(prefix="uavplan-07-"))
+files = [panel.save_log(out / "flight.csv"), panel.save_log(out / "flight.xlsx")]
+assert all(f.stat().st_size > 0 for f in files)
+panel.disconnect()
+assert panel.control.state == "disconnected" and not panel.buttons["connect"].disabled
+
+# %% [markdown]
+# ## A larger room: 20 × 20 × 8 voxels
+#
+# The grid is one image redrawn from numpy, so a large layer stays quick to edit; here a
+# wall with a door, built with the column brush (every layer of a cell at once):
+
+# %%
+hall = EnvironmentBuilder(size_m=(10.0, 10.0, 4.0), voxel_size=0.5, name="hall")
+hall.paint([(10, j) for j in range(20) if j not in (9, 10)], column=True)
+hall
+
+# %%
+assert hall.voxel_map.shape == (20, 20, 8) and int(hall.voxel_map.blocked.sum()) == 18 * 8

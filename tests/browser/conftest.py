@@ -144,8 +144,11 @@ def lab_server(tmp_path_factory) -> LabServer:
     (labconfig / "page_config.json").write_text(
         json.dumps({"disabledExtensions": {p: True for p in DISABLED_PLUGINS}}))
     tracker = home / "settings" / "@jupyterlab" / "notebook-extension"
-    tracker.mkdir(parents=True, exist_ok=True)  # start the notebook's kernel without asking which
-    (tracker / "tracker.jupyterlab-settings").write_text(json.dumps({"autoStartDefaultKernel": True}))
+    tracker.mkdir(parents=True, exist_ok=True)
+    # start the notebook's kernel without asking which; keep every cell laid out (with the
+    # default "contentVisibility" windowing, cells out of view have no text to read)
+    (tracker / "tracker.jupyterlab-settings").write_text(
+        json.dumps({"autoStartDefaultKernel": True, "windowingMode": "none"}))
     port, token = _free_port(), secrets.token_hex(16)
     log = home / "jupyterlab.log"
     cmd = [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", "--ip", "127.0.0.1",
@@ -188,7 +191,7 @@ def chromium(tmp_path_factory):
     with sync_playwright() as p:
         context = p.chromium.launch_persistent_context(
             str(profile), executable_path=CHROMIUM, headless=True, args=CHROMIUM_FLAGS,
-            viewport={"width": 1400, "height": 1000}, device_scale_factor=1, accept_downloads=True)
+            viewport={"width": 1400, "height": 1500}, device_scale_factor=1, accept_downloads=True)
         context.set_default_timeout(30_000)
         yield context
         context.close()
@@ -255,9 +258,8 @@ class LabPage:
         return out
 
 
-@pytest.fixture
-def lab(chromium, lab_server, artifacts):
-    """A new page on the Lab server; outside requests are aborted and listed in ``lab.blocked_requests``."""
+def new_lab_page(chromium, lab_server: LabServer, artifacts: Path) -> LabPage:
+    """A new page on the Lab server; outside requests are aborted and listed in ``blocked_requests``."""
     page = chromium.new_page()
     lp = LabPage(page, lab_server, artifacts)
 
@@ -270,6 +272,19 @@ def lab(chromium, lab_server, artifacts):
             route.abort()
 
     page.route("**/*", guard)
+    return lp
+
+
+@pytest.fixture(scope="session")
+def lab_page_factory(chromium, lab_server, artifacts):
+    """Make pages for fixtures of a wider scope than a test (close them, then shut the kernels down)."""
+    return lambda: new_lab_page(chromium, lab_server, artifacts)
+
+
+@pytest.fixture
+def lab(chromium, lab_server, artifacts):
+    """A new page on the Lab server for one test; its kernels are shut down after it."""
+    lp = new_lab_page(chromium, lab_server, artifacts)
     yield lp
-    page.close()
+    lp.page.close()
     lab_server.shutdown_kernels()

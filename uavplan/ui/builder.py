@@ -101,7 +101,8 @@ class EnvironmentBuilder(WidgetMixin):
         self.size_inputs = [w.BoundedFloatText(value=v, min=0.05, max=100.0, description=d, **opts)
                             for v, d in ((fx, "x [m]"), (fy, "y [m]"), (fz, "z [m]"))]
         self.voxel_input = w.BoundedFloatText(value=self._voxel_size, min=0.05, max=5.0, description="voxel [m]",
-                                              **opts)
+                                              step=0.05, layout=w.Layout(width="165px"),
+                                              style={"description_width": "75px"})
         self.name_input = w.Text(value=name, description="name", layout=w.Layout(width="220px"),
                                  style={"description_width": "45px"})
         self.apply_button = button("Apply size", "uavplan-builder-apply", icon="expand")
@@ -124,7 +125,7 @@ class EnvironmentBuilder(WidgetMixin):
         self.save_button = button("Save", "uavplan-builder-save", icon="save")
         self.file_message = html_widget("uavplan-builder-file-message")
         self.grid_box = w.VBox()
-        self.preview_box = w.VBox()
+        self.preview_box = w.VBox(layout=w.Layout(min_width="450px" if preview else "0px"))
         self._preview_figure = None
         self._preview_handle = None
 

@@ -80,7 +80,14 @@ class GridCanvas:
         self.width_px = self.margin_px + self.nx * self.cell_px + 2
         self.height_px = self.margin_px + self.ny * self.cell_px + 2
         self.figure, self.widget = interactive_figure(self.width_px, self.height_px)
-        self.figure.patch.set_facecolor("white")
+        # A background that is not quite opaque makes every frame a full one (matplotlib's web
+        # canvas sends diffs only between opaque frames), so a frame may be pushed at once
+        # after each edit: should the browser drop one that had not finished loading, the
+        # next one still holds the whole grid.
+        self.figure.patch.set_alpha(0.99)
+        for css in (f"uavplan-grid-size-{self.nx}x{self.ny}", f"uavplan-grid-cell-{self.cell_px}",
+                    f"uavplan-grid-margin-{self.margin_px}"):
+            self.widget.add_class(css)  # the geometry, for a browser test to click cells
         self._codes = np.zeros((self.nx, self.ny), np.uint8)
         self._pads: dict[Cell, str] = {}
         self._image = None
@@ -151,11 +158,12 @@ class GridCanvas:
         return self._codes.copy()
 
     def redraw(self) -> None:
-        """Compose the image at the current pixel ratio and ask the browser to fetch it.
+        """Compose the image at the current pixel ratio and send it to the browser now.
 
-        ``draw_idle`` lets the browser request the frame when it is ready for one: pushing
-        frames with ``draw()`` loses some of them, because ipympl's front end replaces an
-        image that has not finished loading by the next one (and the next one is a diff).
+        The frame goes out at once (``draw``, not ``draw_idle``, which would wait for the
+        browser to ask for it, behind whatever the kernel handles next). ipympl's front end
+        replaces an image that has not finished loading by the next one; frames here are
+        always full ones (see ``__init__``), so the last one shows everything.
         """
         s = self._scale()
         img = self.compose(self._codes, s)
@@ -166,7 +174,7 @@ class GridCanvas:
             self._image = self.figure.figimage(img, x0, y0, origin="lower")
         else:
             self._image.set_data(img)
-        self.figure.canvas.draw_idle()
+        self.figure.canvas.draw()
 
     def _labels(self) -> None:
         step = 1 if max(self.nx, self.ny) <= 10 else 5

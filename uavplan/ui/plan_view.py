@@ -71,7 +71,7 @@ class PlanView(WidgetMixin):
         self.failures_box = w.VBox()
         self.failures_box.add_class("uavplan-plan-failures")
         self.table = html_widget("uavplan-plan-table-box")
-        self.preview_box = w.VBox()
+        self.preview_box = w.VBox(layout=w.Layout(min_width="530px" if preview else "0px"))
         self._show_preview = preview
         self._figure = None
         self.plan_button.on_click(lambda _: self._clicked())
