@@ -21,6 +21,11 @@ def test_a_name_of_the_package_loads_its_widget_on_first_use():
     loaded = _modules_after("import uavplan.ui\nuavplan.ui.DroneSetup")
     assert "uavplan.ui.drone_setup" in loaded and "uavplan.ui.builder" not in loaded
     assert "ipywidgets" not in loaded  # the class is there; ipywidgets comes with the first widget
-    out = subprocess.run([sys.executable, "-c", "import uavplan.ui as u\ntry:\n    u.Nothing\nexcept AttributeError as e:"
-                          "\n    print(e)"], capture_output=True, text=True, check=True)
-    assert "no attribute 'Nothing'" in out.stdout
+    import uavplan.ui
+
+    try:
+        uavplan.ui.Nothing  # noqa: B018
+    except AttributeError as exc:
+        assert "no attribute 'Nothing'" in str(exc)
+    else:
+        raise AssertionError("uavplan.ui.Nothing should not exist")
