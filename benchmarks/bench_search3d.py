@@ -7,7 +7,8 @@ Run from the repository root::
     .venv/bin/python benchmarks/bench_search3d.py --budget 5 --maps random-64 building-400x400x40
 
 For every map and connectivity (6 and 26), one route from one corner region to the
-opposite one (for the Warframe maps: published problems from the ``.3dscen`` file), by:
+opposite one (for the Warframe maps: the longest published problems of the ``.3dscen``
+file, whose 26-connected optimum is checked), by:
 
 ==============  ================================================================  ============
 name            what                                                              diagonals
@@ -132,7 +133,7 @@ def synthetic_case(kind: str, shape: tuple[int, int, int]) -> Case:
 def warframe_case(name: str, n: int) -> Case:
     blocked = load_3dmap(shared_path("benchmarks", "hog2", "maps", "warframe", f"{name}.3dmap"))
     problems = load_3dscen(shared_path("benchmarks", "hog2", "scenarios", "warframe", f"{name}.3dmap.3dscen"))
-    picked = [problems[i] for i in np.linspace(len(problems) // 2, len(problems) - 1, n).round().astype(int)]
+    picked = sorted(problems, key=lambda p: p.optimal_length)[-n:]  # the longest routes
     return Case(f"warframe-{name}", blocked, [(p.start, p.goal, p.optimal_length) for p in picked])
 
 
@@ -358,10 +359,10 @@ def bench_case(case: Case, c: int, per_voxel: dict, budget: float, memory_gb: fl
         memory = voxels * peer.bytes_per_voxel + voxels * c * 0.8 * peer.bytes_per_edge
         predicted = per_voxel.get(key, 0.0) * voxels * len(case.problems)
         row = f"| {case.name} | {voxels:,} | {c} | {peer.name} |"
-        if memory > memory_gb * 1e9 or predicted > budget:
+        if peer.name != "ours A*" and (memory > memory_gb * 1e9 or predicted > budget):
             why = f"needs ~{memory / 1e9:.1f} GB" if memory > memory_gb * 1e9 else f"predicted {predicted:.0f} s"
             print(f"{row} skipped: {why} | | | | | | |")
-            per_voxel[key] = math.inf
+            per_voxel[key] = max(per_voxel.get(key, 0.0), 2 * budget / voxels)  # stays skipped on larger maps
             continue
         r = time_peer(peer, case, c)
         per_voxel[key] = max(per_voxel.get(key, 0.0), (r["time"] + r["build"]) / voxels)

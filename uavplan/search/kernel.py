@@ -4,8 +4,14 @@ The same search as the readable :func:`uavplan.search.astar` over a
 :class:`uavplan.search.GridGraph` (Reibán 2021, Algorithm 5, Fig. 37), with the same
 moves, the same no-corner-cutting rule, the same order of trying neighbours and the same
 tie-breaking, so it returns the same route and expands the same cells in the same order
--- only about a hundred times faster, and in 9 bytes of search state per voxel, so that
-a route across the 89 M voxels of the Warframe ``A1`` map fits in memory.
+(``trace=True`` shows it) -- only a hundred to a thousand times faster.
+
+Memory: the map is read in place (no copy); the search state is 9 bytes a cell (float64
+``g``, uint8 parent move), plus 4 for A* on the heap (the cell's place in the open list),
+13 at most, in memory maps that the operating system fills only where the search goes;
+the open list holds 16 or 32 bytes per queued cell. A route across the 89 M voxels of
+the Warframe ``A1`` map fits in memory. See :mod:`uavplan.search._kernel_loop` for the
+open lists (a bucket queue for unit costs, a binary heap otherwise) and the tie-breaking.
 
 Connectivity and step costs [cells]: 4 or 8 in 2D, 6, 18 or 26 in 3D; an axis step costs
 1, a face diagonal sqrt 2, a cube diagonal sqrt 3, and a diagonal is allowed only when
@@ -35,6 +41,7 @@ the shortest.
 
 from __future__ import annotations
 
+import functools
 import importlib
 import mmap
 from collections.abc import Sequence
@@ -43,7 +50,7 @@ import numpy as np
 
 from uavplan.errors import InvalidInputError
 from uavplan.search import _kernel_loop as _k
-from uavplan.search.grid import GridGraph
+from uavplan.search.grid import GridGraph, neighbour_offsets, step_cost
 from uavplan.search.result import SearchResult
 
 HEURISTIC_CODES = {
@@ -152,26 +159,38 @@ def _code(name: str) -> int:
     return _k.H_FACE if name == "face-diagonal" else HEURISTIC_CODES[name]
 
 
-class _Moves:
-    """The map as a flat uint8 view (no copy when it is a C-ordered bool array) and the
-    moves of the connectivity as flat index steps, coordinate offsets, costs and masks."""
+@functools.cache
+def _move_table(ndim: int, connectivity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The moves in :class:`GridGraph`'s order: offsets ``(K, 3)`` [cells], costs ``(K,)``
+    [cells] and, per move, the bit mask of the moves whose end cells must be free for it
+    (its own end and the rest of its bounding box). Raises for a bad ndim or connectivity."""
+    offsets = neighbour_offsets(ndim, connectivity)
+    index = {o: m for m, o in enumerate(offsets)}
+    offset = np.zeros((len(offsets), 3), np.int64)
+    offset[:, :ndim] = offsets
+    cost = np.array([step_cost(o) for o in offsets], np.float64)
+    need = np.array([sum(1 << index[c] for c in (o, *GridGraph._box(o))) for o in offsets], np.int64)
+    return offset, cost, need
 
-    def __init__(self, graph: GridGraph) -> None:
-        blocked = np.ascontiguousarray(graph.blocked)
+
+class _Cells(GridGraph):
+    """:meth:`GridGraph.check_node` (the same checks and messages) without the move list."""
+
+    def __init__(self, blocked: np.ndarray) -> None:  # the moves are not needed: no super().__init__
+        self.blocked = blocked
+        self.shape = blocked.shape
+
+
+class _Grid:
+    """The map as a flat uint8 view (no copy when it is a C-ordered bool array), its shape
+    as 3D (a 2D map has a third axis of length 1) and the moves as flat index steps."""
+
+    def __init__(self, blocked: np.ndarray, offset: np.ndarray) -> None:
+        blocked = np.ascontiguousarray(blocked)
         self.ndim = blocked.ndim
         self.shape = blocked.shape + (1,) * (3 - self.ndim)
         self.blocked = blocked.view(np.uint8).reshape(-1)
-        self.strides = np.array([self.shape[1] * self.shape[2], self.shape[2], 1], np.int64)
-        moves = graph._moves
-        self.offset = np.zeros((len(moves), 3), np.int64)
-        for m, (o, _c, _box) in enumerate(moves):
-            self.offset[m, : self.ndim] = o
-        self.cost = np.array([c for _o, c, _b in moves], np.float64)
-        self.delta = self.offset @ self.strides
-        index = {o: m for m, (o, _c, _b) in enumerate(moves)}
-        self.need = np.array(
-            [sum(1 << index[c] for c in (o, *box)) for o, _c, box in moves], np.int64
-        )
+        self.delta = offset @ np.array([self.shape[1] * self.shape[2], self.shape[2], 1], np.int64)
 
     def flat(self, cell: tuple[int, ...]) -> int:
         return int(np.ravel_multi_index(cell, self.shape[: self.ndim]))
@@ -200,16 +219,18 @@ def _lazy_zeros(n: int, dtype) -> np.ndarray:
 
 
 def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm) -> SearchResult:
-    graph = GridGraph(blocked, connectivity)
+    blocked = np.asarray(blocked, dtype=bool)
+    offset, cost, need = _move_table(blocked.ndim, connectivity)
     name = _heuristic_name(heuristic, connectivity)
-    graph.check_node(start, "start")
-    graph.check_node(goal, "goal")
+    cells = _Cells(blocked)
+    cells.check_node(start, "start")
+    cells.check_node(goal, "goal")
     start = tuple(int(c) for c in start)
     goal = tuple(int(c) for c in goal)
 
-    grid = _Moves(graph)
+    grid = _Grid(blocked, offset)
     s, t = grid.flat(start), grid.flat(goal)
-    args = (grid.blocked, np.array(grid.shape, np.int64), s, t, grid.delta, grid.offset, grid.cost, grid.need,
+    args = (grid.blocked, np.array(grid.shape, np.int64), s, t, grid.delta, offset, cost, need,
             _code(name), _tie_margin())
     lists = pos = None  # the open list: a heap, unless every g and h is an integer
     if _unit_costs(name, connectivity):
