@@ -104,7 +104,7 @@ def test_a_silent_drone_is_marked_and_the_others_keep_updating(recording):
     while sup.frames < frames + 2 and time.monotonic() < deadline:
         time.sleep(0.05)
     sup.stop()
-    titles = [ax.get_title(loc="left") for ax in sup.height_axes]
+    titles = [sup._labels[d].get_text() for d in ("1", "2", "3", "4")]
     assert "silent" in titles[2] and "silent" not in titles[0]
     assert len(rec.snapshot(1)["t"]) > before["1"] and len(rec.snapshot(3)["t"]) == before["3"]
     assert len(sup._height_lines["1"].get_xdata()) > before["1"] and not sup.errors

@@ -24,6 +24,7 @@ thread-safe, so do not draw on :attr:`~LiveSupervisor.figure` from elsewhere mea
 from __future__ import annotations
 
 import io
+import math
 import threading
 import time
 from collections.abc import Callable, Mapping
@@ -88,6 +89,7 @@ class LiveSupervisor:
         #: redraws so far, and their wall times (for the update rate)
         self.frames = 0
         self.frame_times: list[float] = []
+        self._loop_frames: int | None = None
         self.errors: list[BaseException] = []
         self.saved: dict | None = None
         self.last_png: bytes | None = None
@@ -103,18 +105,23 @@ class LiveSupervisor:
             with plt.ioff():
                 self.figure = plt.figure(figsize=(11, 1.6 * max(n, 3) + 0.8))
         else:
+            from matplotlib.backends.backend_agg import FigureCanvasAgg
             from matplotlib.figure import Figure
 
-            self.figure = Figure(figsize=(11, 1.6 * max(n, 3) + 0.8))
-        grid = self.figure.add_gridspec(n, 2, width_ratios=(1.3, 1.0), hspace=0.35, wspace=0.18)
-        self.height_axes = [self.figure.add_subplot(grid[i, 0]) for i in range(n)]
+            self.figure = Figure(figsize=(11, 1.6 * max(n, 3) + 0.8), dpi=self.dpi)
+            FigureCanvasAgg(self.figure)
+        grid = self.figure.add_gridspec(n, 2, width_ratios=(1.3, 1.0), hspace=0.45, wspace=0.18)
+        first = self.figure.add_subplot(grid[0, 0])
+        self.height_axes = [first] + [self.figure.add_subplot(grid[i, 0], sharex=first) for i in range(1, n)]
+        for ax in self.height_axes[:-1]:
+            ax.tick_params(labelbottom=False)
         self.trajectory_ax = self.figure.add_subplot(grid[:, 1])
-        self._height_lines, self._track_lines, self._heads = {}, {}, {}
+        self._height_lines, self._track_lines, self._heads, self._labels = {}, {}, {}, {}
         for i, drone in enumerate(self.drones):
             ax = self.height_axes[i]
             (self._height_lines[drone],) = ax.plot([], [], color=drone_colour(i), lw=1.5)
+            self._labels[drone] = ax.text(0.0, 1.03, f"drone {drone}", transform=ax.transAxes, fontsize=9)
             ax.set_ylabel("cm")
-            ax.set_title(f"drone {drone}", fontsize=9, loc="left")
             ax.grid(alpha=0.3)
         self.height_axes[-1].set_xlabel("t [s]")
         ax = self.trajectory_ax
@@ -125,7 +132,7 @@ class LiveSupervisor:
         for i, drone in enumerate(self.drones):
             (self._track_lines[drone],) = ax.plot([], [], color=drone_colour(i), lw=1.6, label=f"drone {drone}")
             (self._heads[drone],) = ax.plot([], [], "o", color=drone_colour(i), ms=5)
-        ax.set_aspect("equal", adjustable="box" if self.room is not None else "datalim")
+        ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.legend(fontsize=7, loc="upper right")
@@ -133,6 +140,17 @@ class LiveSupervisor:
         if self.room is not None:
             ax.set_xlim(self.room[0], self.room[2])
             ax.set_ylim(self.room[1], self.room[3])
+        self._dynamic = [*self._height_lines.values(), *self._labels.values(), *self._track_lines.values(),
+                         *self._heads.values()]
+        self._background: Any = None
+        self._limits: tuple | None = None
+        self._blit = self.mode == "image"
+        self._set_animated(self._blit)
+
+    def _set_animated(self, on: bool) -> None:
+        """Animated artists are left out of a full draw: the background is drawn once, they on top."""
+        for artist in self._dynamic:
+            artist.set_animated(on)
 
     def _pull(self) -> None:
         for drone in self.drones:
@@ -141,28 +159,49 @@ class LiveSupervisor:
             for k, v in new.items():
                 store[k].extend(v)
 
+    def _update_artists(self) -> tuple:
+        """Give the lines and labels the data pulled so far; the axis limits they need."""
+        self._pull()
+        t_max = 1.0
+        for drone in self.drones:
+            d = self._data[drone]
+            if d["t"]:
+                t_max = max(t_max, d["t"][-1])
+            self._height_lines[drone].set_data(d["t"], d["height_cm"])
+            self._track_lines[drone].set_data(d["x"], d["y"])
+            self._heads[drone].set_data(d["x"][-1:], d["y"][-1:])
+            age = self.recorder.age(drone)
+            state = "no state yet" if not d["t"] else (f"silent for {age:.1f} s" if age > SILENT_AFTER_S else
+                                                       f"{d['height_cm'][-1]} cm")
+            self._labels[drone].set_text(f"drone {drone}: {state}")
+        top = max((max(d["height_cm"], default=0) for d in self._data.values()), default=0)
+        # limits grow in steps, so that the drawn background stays valid for a while
+        t_lim = 10.0 * math.ceil(1.05 * t_max / 10.0)
+        h_lim = 50.0 * math.ceil(1.15 * max(top, 100) / 50.0)
+        track = self.room
+        if track is None:
+            xs = [v for d in self._data.values() for v in d["x"]] or [0.0]
+            ys = [v for d in self._data.values() for v in d["y"]] or [0.0]
+            step = lambda v, up: 0.5 * (math.ceil(v / 0.5) if up else math.floor(v / 0.5))
+            track = (step(min(xs) - 0.2, False), step(min(ys) - 0.2, False), step(max(xs) + 0.2, True),
+                     step(max(ys) + 0.2, True))
+        return (t_lim, h_lim, tuple(track))
+
+    def _apply_limits(self, limits: tuple) -> None:
+        t_lim, h_lim, (x0, y0, x1, y1) = limits
+        for ax in self.height_axes:
+            ax.set_xlim(0.0, t_lim)
+            ax.set_ylim(-5.0, h_lim)
+        self.trajectory_ax.set_xlim(x0, x1)
+        self.trajectory_ax.set_ylim(y0, y1)
+
     def _draw(self) -> None:
         with self._lock:
-            self._pull()
-            t_max = 1.0
-            for i, drone in enumerate(self.drones):
-                d = self._data[drone]
-                if d["t"]:
-                    t_max = max(t_max, d["t"][-1])
-                self._height_lines[drone].set_data(d["t"], d["height_cm"])
-                self._track_lines[drone].set_data(d["x"], d["y"])
-                self._heads[drone].set_data(d["x"][-1:], d["y"][-1:])
-                age = self.recorder.age(drone)
-                state = "no state yet" if not d["t"] else (f"silent for {age:.1f} s" if age > SILENT_AFTER_S else
-                                                           f"{d['height_cm'][-1]} cm")
-                self.height_axes[i].set_title(f"drone {drone}: {state}", fontsize=9, loc="left")
-            top = max((max(d["height_cm"], default=0) for d in self._data.values()), default=0)
-            for ax in self.height_axes:
-                ax.set_xlim(0.0, t_max * 1.05)
-                ax.set_ylim(-5.0, max(top, 100) * 1.15)
-            if self.room is None:
-                self.trajectory_ax.relim()
-                self.trajectory_ax.autoscale_view()
+            limits = self._update_artists()
+            if limits != self._limits:
+                self._apply_limits(limits)
+                self._limits = limits
+                self._background = None
             if self.mode == "interactive":
                 self.figure.canvas.draw_idle()
             else:
@@ -170,13 +209,28 @@ class LiveSupervisor:
             self.frames += 1
             self.frame_times.append(time.monotonic())
 
-    def _png(self) -> bytes:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
+    def _render(self) -> None:
+        """Draw the figure into its Agg buffer: the background once per set of limits, then the data."""
+        canvas = self.figure.canvas
+        if not self._blit:
+            canvas.draw()
+            return
+        if self._background is None:
+            canvas.draw()  # everything but the animated artists
+            self._background = canvas.copy_from_bbox(self.figure.bbox)
+        canvas.restore_region(self._background)
+        for artist in self._dynamic:
+            artist.axes.draw_artist(artist)
 
-        if not isinstance(self.figure.canvas, FigureCanvasAgg):
-            FigureCanvasAgg(self.figure)
+    def _png(self) -> bytes:
+        from PIL import Image
+
+        self._render()
+        canvas = self.figure.canvas
+        width, height = canvas.get_width_height(physical=True)
         buf = io.BytesIO()
-        self.figure.savefig(buf, format="png", dpi=self.dpi)
+        Image.frombuffer("RGBA", (width, height), canvas.buffer_rgba(), "raw", "RGBA", 0, 1).save(
+            buf, format="png", compress_level=1)
         return buf.getvalue()
 
     def _show_image(self) -> None:
@@ -224,17 +278,26 @@ class LiveSupervisor:
         return self
 
     def _run(self) -> None:
+        due = time.monotonic()
         while not self._stop.is_set():
-            began = time.monotonic()
             try:
                 self._draw()
             except Exception as exc:  # a drawing error must not kill the supervision
                 self.errors.append(exc)
             if self._done is not None and self._done():
                 break
-            self._stop.wait(max(0.0, self.interval - (time.monotonic() - began)))
+            # a fixed rate: the next redraw is due one interval after the last was due, not after it ended
+            due += self.interval
+            now = time.monotonic()
+            if due < now - self.interval:  # far behind (a slow redraw): start the schedule afresh
+                due = now
+            self._stop.wait(max(0.0, due - now))
+        self._loop_frames = self.frames
         try:
-            self._draw()  # the last state, after the flight
+            with self._lock:  # the last state, after the flight, as a whole figure (savefig shows it all)
+                self._set_animated(False)
+                self._blit = False
+            self._draw()
         except Exception as exc:
             self.errors.append(exc)
         self._set_status(f"stopped after {self.frames} updates ({self.rate():.1f} per second)")
@@ -262,8 +325,8 @@ class LiveSupervisor:
         return self._thread is not None and self._thread.is_alive()
 
     def rate(self) -> float:
-        """Measured redraws per second."""
-        times = self.frame_times
+        """Measured redraws per second while it ran (the final redraw after the flight left out)."""
+        times = self.frame_times[:self._loop_frames] if self._loop_frames is not None else self.frame_times
         if len(times) < 2:
             return 0.0
         return (len(times) - 1) / (times[-1] - times[0])
