@@ -38,7 +38,11 @@ def _figure(ax, figsize, projection=None):
 
 
 def _drones(frame: Any, order: Sequence[str] | None) -> list[str]:
-    return [str(d) for d in order] if order is not None else list(dict.fromkeys(frame["drone"]))
+    """The drones to draw, in ``order`` or else by id (numbers as numbers), so colours match the tables."""
+    if order is not None:
+        return [str(d) for d in order]
+    ids = list(dict.fromkeys(frame["drone"].astype(str)))
+    return sorted(ids, key=lambda d: (0, int(d), "") if d.isdigit() else (1, 0, d))
 
 
 def plot_trajectories(frame: Any, references: Mapping[Any, Any] | None = None, ax=None, *, source: str = "estimate",
