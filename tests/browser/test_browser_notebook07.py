@@ -153,14 +153,15 @@ def test_plan_names_the_drone_whose_route_cannot_be_built(nb):
     text = dialog.inner_text()
     assert "Route not built for drone 4" in text and "(5, 5, 1)" in text
     assert dialog.count() == 1  # the other three are planned
-    assert "3 of 4 drones planned" in nb.page.locator(".uavplan-plan-message").inner_text()
+    nb.page.locator(".uavplan-plan-message", has_text="3 of 4 drones planned").wait_for()
     view = nb.page.locator(".uavplan-plan-view")
     view.scroll_into_view_if_needed()
+    time.sleep(1.0)  # the 3D view's frame comes when the browser asks for it
     nb.screenshot("plan-failure", view, readme=True)
     grid.builder.locator(".uavplan-builder-undo").click()
     nb.page.locator(".uavplan-plan-button").click()
     nb.page.locator(".uavplan-plan-message", has_text="4 of 4 drones planned").wait_for()
-    assert dialog.count() == 0
+    nb.page.wait_for_function("() => document.querySelectorAll('.uavplan-failure-dialog').length === 0")
 
 
 def test_take_off_raises_the_emulated_drones_height_in_the_live_panel(nb):

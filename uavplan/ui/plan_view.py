@@ -150,11 +150,11 @@ class PlanView(WidgetMixin):
         kind = "ok" if report.all_planned else "error"
         text = (f"{n_ok} of {n} drones planned, total {report.total_length_m:.2f} m, "
                 f"{report.total_time_s:.1f} s flight ({report.planning_time_s * 1000:.0f} ms to plan)")
-        self.message.value = message_html(text, kind)
         self.failures_box.children = tuple(w.HTML(failure_html(f)) for f in report.failures.values())
         self.table.value = plan_table_html(report)
         if self._show_preview:
             self._draw(report, tasks)
+        self.message.value = message_html(text, kind)  # last: the sign that the rest is shown
 
     def _draw(self, report: Any, tasks: list) -> None:
         from uavplan.ui._figure import interactive_figure
