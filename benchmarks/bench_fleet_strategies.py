@@ -13,7 +13,9 @@ with a fraction of the voxels above the floor occupied at random (``--densities`
 cell whose room has too few free pads is skipped). Per group: success rate (every drone
 planned), drones planned, mean sum of arrival times and makespan over the scenarios
 where all three strategies planned every drone, mean and max planning time. Every plan
-is re-checked over continuous time by ``check_fleet``; a failed check is reported.
+is re-checked over continuous time by ``check_fleet``, among its planned drones (a failed
+check is reported), and with the drones that got no route standing on their pads: the
+thesis's planner may land a drone on such a pad, the time-aware ones plan round them.
 
 Part 2, the published 2D instances (libMultiRobotPlanning's YAML tests, and the first k
 lines of the MovingAI MAPF ``-random-1`` scenario files): our prioritized planning and
@@ -87,15 +89,19 @@ def part_drones(args) -> list[dict]:
 
     def progress(row):
         done[0] += 1
-        if not row["checked"]:
+        if not row["checked_planned"]:
             print(f"  CHECK FAILED: {row['scenario']} seed {row['seed']} {row['strategy']}", flush=True)
         if done[0] % 60 == 0:
             print(f"  ... {done[0]} plans", flush=True)
 
     t0 = time.perf_counter()
     rows = compare(scenarios, time_limit_s=args.cbs_limit_s, budget_s=args.budget_s, progress=progress)
-    print(f"\n{len(rows) // 3} scenarios planned in {time.perf_counter() - t0:.0f} s; "
-          f"every plan passes check_fleet: {all(r['checked'] for r in rows)}\n")
+    print(f"\n{len(rows) // 3} scenarios planned in {time.perf_counter() - t0:.0f} s; every plan passes check_fleet "
+          f"among its planned drones: {all(r['checked_planned'] for r in rows)}")
+    for k in ("sequential", "prioritized", "cbs"):
+        meet = [r for r in rows if r["strategy"] == k and not r["checked"]]
+        print(f"  {k:12s} plans in which a drone meets a failed one left standing on its pad: {len(meet)}")
+    print()
     thesis = [r for r in rows if r["density"] is None]
     generated_rows = [r for r in rows if r["density"] is not None]
     print("Thesis rooms (one scenario each; sum of costs and makespan in s):\n")

@@ -205,9 +205,11 @@ assert len(flat["sequential"].plans) < 4
 for s in ("prioritized", "cbs"):
     assert flat[s].all_planned and check_fleet(flat[s]).ok
     assert all(set(sch.cruise_layers) == {2} for sch in flat[s].schedules.values())
-# the comparison: every plan passes the checker; on the dense rooms the time-aware strategies
-# plan strictly more drones than the thesis's method; CBS is never above prioritized
-assert all(r["checked"] for r in rows)
+# the comparison: every plan passes the checker (the time-aware ones also with the drones that got no
+# route standing on their pads); on the dense rooms the time-aware strategies plan strictly more drones
+# than the thesis's method; CBS is never above prioritized
+assert all(r["checked_planned"] for r in rows)
+assert all(r["checked"] for r in rows if r["strategy"] != "sequential")
 planned = {k: sum(r["planned"] for r in rows if r["strategy"] == k) for k in STRATEGIES}
 assert planned["prioritized"] > planned["sequential"] and planned["cbs"] > planned["sequential"]
 for sc in {(r["scenario"], r["seed"]) for r in rows}:

@@ -50,7 +50,9 @@ def compare(scenarios: Iterable[Any], strategies: Sequence[str] = STRATEGIES, li
     -------
     list of dict
         ``scenario, room, density, seed, drones, strategy, planned, all_planned,
-        sum_of_costs_s, makespan_s, time_s, optimal, checked, message``.
+        sum_of_costs_s, makespan_s, time_s, optimal, checked, checked_planned, message``:
+        ``checked_planned`` is the checker's verdict on the planned drones alone,
+        ``checked`` with the failed drones standing on their start pads too.
     """
     t_start = time.perf_counter()
     rows = []
@@ -60,11 +62,14 @@ def compare(scenarios: Iterable[Any], strategies: Sequence[str] = STRATEGIES, li
         shape = "x".join(map(str, sc.voxel_map.shape))
         for strategy in strategies:
             r = plan_fleet_timed(sc.voxel_map, sc.drones, limits, strategy=strategy, time_limit_s=time_limit_s)
+            checked = check_fleet(r).ok
             row = {"scenario": sc.name, "room": shape, "density": getattr(sc, "density", None),
                    "seed": getattr(sc, "seed", None), "drones": len(sc.drones), "strategy": strategy,
                    "planned": len(r.plans), "all_planned": r.all_planned, "sum_of_costs_s": r.sum_of_costs_s,
                    "makespan_s": r.makespan_s, "time_s": r.planning_time_s, "optimal": r.optimal,
-                   "checked": check_fleet(r).ok, "message": r.message}
+                   "checked": checked,
+                   "checked_planned": checked if r.all_planned else check_fleet(r, standing_failures=False).ok,
+                   "message": r.message}
             rows.append(row)
             if progress is not None:
                 progress(row)
@@ -111,6 +116,7 @@ def summarise(rows: Sequence[dict], key: Callable[[dict], Any] | None = None) ->
                 "max_time_s": max(r["time_s"] for r in mine),
                 "optimal": sum(r["optimal"] for r in mine) / len(mine),
                 "checked": all(r["checked"] for r in mine),
+                "checked_planned": all(r["checked_planned"] for r in mine),
             }
         out.append(entry)
     return out
