@@ -75,7 +75,9 @@ def test_redraws_in_the_background_while_the_caller_works(recording):
     # the plots hold the recorder's rows: heights in cm, the trajectory from the odometry
     line = sup._height_lines["1"]
     drawn = list(line.get_xdata())
-    assert len(drawn) > 10 and drawn == rec.snapshot(1)["t"][: len(drawn)] and max(line.get_ydata()) >= 80
+    rows = rec.snapshot(1)
+    assert len(drawn) > 10 and drawn == rows["t"][: len(drawn)]
+    assert list(line.get_ydata()) == rows["height_cm"][: len(drawn)] and max(rows["height_cm"]) > 0
 
 
 def test_the_update_loop_asks_for_five_redraws_a_second(recording, monkeypatch):
