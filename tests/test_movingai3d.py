@@ -59,42 +59,33 @@ def test_round_trip(tmp_path_factory, blocked, repeat):
     np.testing.assert_array_equal(load_3dmap(path), blocked)
 
 
+MAP, SCEN = (load_3dmap, "bad.3dmap"), (load_3dscen, "bad.3dscen")
+
+
 @pytest.mark.parametrize(
-    ("text", "field", "match"),
+    ("kind", "text", "field", "match"),
     [
-        ("", "voxel", "first line must be 'voxel X Y Z'"),
-        ("type octile\n", "voxel", "first line must be 'voxel X Y Z'"),
-        ("voxel 2 2\n", "voxel", "first line must be 'voxel X Y Z'"),
-        ("voxel 2 x 2\n", "voxel", "non-integer map size"),
-        ("voxel 2 0 2\n", "voxel", "must be positive"),
-        ("voxel 2 2 2\n0 0\n", "line 2", "line 2 has 2 fields, expected 3"),
-        ("voxel 2 2 2\n0 0 0\n1 a 1\n", "line 3", "line 3 is not three integers"),
-        ("voxel 2 2 2\n0 0 0\n1 1 2\n", "line 3", r"voxel \(1, 1, 2\) is outside the \(2, 2, 2\) map"),
-        ("voxel 2 2 2\n-1 0 0\n", "line 2", "outside"),
+        (MAP, "", "voxel", "first line must be 'voxel X Y Z'"),
+        (MAP, "type octile\n", "voxel", "first line must be 'voxel X Y Z'"),
+        (MAP, "voxel 2 2\n", "voxel", "first line must be 'voxel X Y Z'"),
+        (MAP, "voxel 2 x 2\n", "voxel", "non-integer map size"),
+        (MAP, "voxel 2 0 2\n", "voxel", "must be positive"),
+        (MAP, "voxel 2 2 2\n0 0\n", "line 2", "line 2 has 2 fields, expected 3"),
+        (MAP, "voxel 2 2 2\n0 0 0\n1 a 1\n", "line 3", "line 3 is not three integers"),
+        (MAP, "voxel 2 2 2\n0 0 0\n1 1 2\n", "line 3", r"voxel \(1, 1, 2\) is outside the \(2, 2, 2\) map"),
+        (MAP, "voxel 2 2 2\n-1 0 0\n", "line 2", "outside"),
+        (SCEN, "", "version", "first line must be 'version 1'"),
+        (SCEN, "version 2\nm.3dmap\n", "version", "first line must be 'version 1'"),
+        (SCEN, "version 1\n", "map name", "second line must name the map"),
+        (SCEN, "version 1\nm.3dmap\n0 0 0 1 1 1 1.7\n", "line 3", "line 3 has 7 fields, expected 8"),
+        (SCEN, "version 1\nm.3dmap\n0 0 0 1 1 1 1.7 1.0\n0 0 0 1 1 x 1 1\n", "line 4", "line 4 has a non-numeric"),
     ],
 )
-def test_bad_map_files_name_file_and_field(tmp_path, text, field, match):
-    path = tmp_path / "bad.3dmap"
+def test_bad_files_name_file_and_field(tmp_path, kind, text, field, match):
+    load, name = kind
+    path = tmp_path / name
     path.write_text(text)
     with pytest.raises(MapFormatError, match=match) as info:
-        load_3dmap(path)
+        load(path)
     assert info.value.path == str(path) and info.value.field == field
     assert str(path) in str(info.value)
-
-
-@pytest.mark.parametrize(
-    ("text", "field", "match"),
-    [
-        ("", "version", "first line must be 'version 1'"),
-        ("version 2\nm.3dmap\n", "version", "first line must be 'version 1'"),
-        ("version 1\n", "map name", "second line must name the map"),
-        ("version 1\nm.3dmap\n0 0 0 1 1 1 1.7\n", "line 3", "line 3 has 7 fields, expected 8"),
-        ("version 1\nm.3dmap\n0 0 0 1 1 1 1.7 1.0\n0 0 0 1 1 x 1 1\n", "line 4", "line 4 has a non-numeric field"),
-    ],
-)
-def test_bad_scenario_files_name_file_and_field(tmp_path, text, field, match):
-    path = tmp_path / "bad.3dscen"
-    path.write_text(text)
-    with pytest.raises(MapFormatError, match=match) as info:
-        load_3dscen(path)
-    assert info.value.path == str(path) and info.value.field == field

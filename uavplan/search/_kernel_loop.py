@@ -111,34 +111,35 @@ def before(fa, ha, sa, fb, hb, sb):
 
 
 @jit
-def sift_up(heap, pos, i, g, h, seq, cell):
-    """Put the row ``[g, h, seq, cell]`` into the hole at ``i``, moving larger parents
-    down until it fits; returns where it went. ``pos`` (or None) follows every row."""
-    f = g + h
-    while i > 0:
-        up = (i - 1) >> 1
-        if not before(f, h, seq, heap[up, 0] + heap[up, 1], heap[up, 1], heap[up, 2]):
-            break
-        heap[i, 0] = heap[up, 0]
-        heap[i, 1] = heap[up, 1]
-        heap[i, 2] = heap[up, 2]
-        heap[i, 3] = heap[up, 3]
-        if pos is not None:
-            pos[np.int64(heap[i, 3])] = i + 1
-        i = up
+def put(heap, pos, i, g, h, seq, cell):
+    """Write the row ``[g, h, seq, cell]`` at ``i``; ``pos`` (or None) records where."""
     heap[i, 0] = g
     heap[i, 1] = h
     heap[i, 2] = seq
     heap[i, 3] = cell
     if pos is not None:
         pos[np.int64(cell)] = i + 1
+
+
+@jit
+def sift_up(heap, pos, i, g, h, seq, cell):
+    """Put the row ``[g, h, seq, cell]`` into the hole at ``i``, moving larger parents
+    down until it fits; returns where it went."""
+    f = g + h
+    while i > 0:
+        up = (i - 1) >> 1
+        if not before(f, h, seq, heap[up, 0] + heap[up, 1], heap[up, 1], heap[up, 2]):
+            break
+        put(heap, pos, i, heap[up, 0], heap[up, 1], heap[up, 2], heap[up, 3])
+        i = up
+    put(heap, pos, i, g, h, seq, cell)
     return i
 
 
 @jit
 def sift_down(heap, pos, i, n, g, h, seq, cell):
     """Put the row ``[g, h, seq, cell]`` into the hole at ``i`` of a heap of ``n`` rows,
-    moving smaller children up until it fits. ``pos`` (or None) follows every row."""
+    moving smaller children up until it fits."""
     f = g + h
     while True:
         c = 2 * i + 1
@@ -152,19 +153,9 @@ def sift_down(heap, pos, i, n, g, h, seq, cell):
                 fc = fr
         if not before(fc, heap[c, 1], heap[c, 2], f, h, seq):
             break
-        heap[i, 0] = heap[c, 0]
-        heap[i, 1] = heap[c, 1]
-        heap[i, 2] = heap[c, 2]
-        heap[i, 3] = heap[c, 3]
-        if pos is not None:
-            pos[np.int64(heap[i, 3])] = i + 1
+        put(heap, pos, i, heap[c, 0], heap[c, 1], heap[c, 2], heap[c, 3])
         i = c
-    heap[i, 0] = g
-    heap[i, 1] = h
-    heap[i, 2] = seq
-    heap[i, 3] = cell
-    if pos is not None:
-        pos[np.int64(cell)] = i + 1
+    put(heap, pos, i, g, h, seq, cell)
 
 
 @jit
