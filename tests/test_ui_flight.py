@@ -74,6 +74,16 @@ def test_the_buttons_follow_the_flight_state(lab):
     assert enabled(panel) == {"connect", "save"}  # the log of the flight can still be saved
 
 
+def test_connect_waits_for_valid_drone_entries(lab):
+    _, setup, _, panel = lab
+    setup.set(2, "host", "127.0.0.1.5")
+    assert panel.buttons["connect"].disabled
+    with pytest.raises(InvalidInputError, match="not valid"):
+        panel.connect()
+    setup.set(2, "host", "127.0.0.13")
+    assert not panel.buttons["connect"].disabled
+
+
 def test_fly_is_disabled_without_a_plan_and_refused_from_code(lab):
     _, _, _, panel = lab
     panel.connect()
@@ -196,3 +206,27 @@ def test_an_action_in_the_wrong_state_is_refused_with_the_reason(guard, tmp_path
             control.save_log(tmp_path / "x.json")
     finally:
         control.close()
+
+
+def test_connecting_to_drones_at_their_addresses(guard, tmp_path):
+    """The 'hosts' mode, against an emulator running on its own (as ``uavplan emulate`` would)."""
+    import socket
+
+    from uavplan.tello import Emulator
+
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:  # a free port for the drones' state
+        s.bind(("127.0.0.1", 0))
+        state_port = s.getsockname()[1]
+    with Emulator(2, port=0, state_port=state_port, time_scale=SCALE) as emu:
+        control = FlightControl(tmp_path)
+        ids = {"alpha": emu.addresses[0], "beta": emu.addresses[1]}
+        checks = control.connect_hosts(ids, allow_network=False, state_port=state_port, time_scale=SCALE)
+        try:
+            assert control.mode == "hosts" and all(c.ok for c in checks.values())
+            assert control.hosts == {"alpha": "127.0.0.11", "beta": "127.0.0.12"}
+            control.takeoff()
+            assert emu.truth("127.0.0.12")["z"][-1] == pytest.approx(0.8, abs=0.1)
+            assert control.readings()["beta"].height_cm >= 70
+            control.land()
+        finally:
+            control.close()

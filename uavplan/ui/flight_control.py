@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 from uavplan.errors import InvalidInputError
+from uavplan.tello.addresses import STATE_PORT
 
 
 class PanelState(StrEnum):
@@ -257,18 +258,32 @@ class FlightControl:
             self._reset(f"could not connect: {exc}")
             raise
 
-    def connect_hosts(self, hosts: Mapping[Any, str], starts: Mapping[Any, Sequence[float]] | None = None, *,
-                      allow_network: bool = True) -> dict:
-        """Connect to drones at their addresses (real Tello EDUs on a router, or ``uavplan emulate``)."""
+    def connect_hosts(self, hosts: Mapping[Any, str | tuple[str, int]],
+                      starts: Mapping[Any, Sequence[float]] | None = None, *, allow_network: bool = True,
+                      state_port: int = STATE_PORT, time_scale: float = 1.0) -> dict:
+        """Connect to drones at their addresses (real Tello EDUs on a router, or ``uavplan emulate``).
+
+        Parameters
+        ----------
+        hosts : mapping drone id -> IP, or (IP, command port)
+            Real drones listen on port 8889.
+        allow_network : bool
+            Real drones are outside 127.0.0.0/8 (``UAVPLAN_LOOPBACK_ONLY=1`` still forbids them).
+        state_port : int
+            Where the drones send their state (8890).
+        time_scale : float
+            1 for real drones; the time scale of a ``uavplan emulate`` running elsewhere.
+        """
         from uavplan.tello.swarm import Swarm
 
         self._require("connect")
         ids = list(hosts)
         starts = {k: _start(starts.get(k) if starts else None) for k in ids}
-        self._set(S.CONNECTING, f"connecting to {', '.join(hosts[k] for k in ids)} ...")
+        self._set(S.CONNECTING, f"connecting to {', '.join(_ip(hosts[k]) for k in ids)} ...")
         try:
-            swarm = self._stack.enter_context(Swarm([hosts[k] for k in ids], allow_network=allow_network))
-            return self._connected("hosts", swarm, dict(hosts), starts, 1.0, None)
+            swarm = self._stack.enter_context(Swarm([hosts[k] for k in ids], allow_network=allow_network,
+                                                    state_port=state_port, time_scale=time_scale))
+            return self._connected("hosts", swarm, {k: _ip(h) for k, h in hosts.items()}, starts, time_scale, None)
         except BaseException as exc:
             self._reset(f"could not connect: {exc}")
             raise
@@ -496,6 +511,10 @@ class FlightControl:
         """Land and disconnect, whatever the state (for the end of a notebook)."""
         if self.swarm is not None:
             self._reset(f"closed; the log is in {self.flight_folder}")
+
+
+def _ip(host: str | tuple[str, int]) -> str:
+    return host if isinstance(host, str) else host[0]
 
 
 def _ask(read: Callable[[], Any]) -> int | None:

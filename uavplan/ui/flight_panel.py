@@ -131,6 +131,8 @@ class FlightPanel(WidgetMixin):
         self.control.on_change(lambda _c: self._refresh())
         if hasattr(plan, "on_plan"):
             plan.on_plan(lambda report: self._refresh())
+        if hasattr(setup, "on_change"):
+            setup.on_change(lambda _s: self._refresh())
 
         b = self.buttons
         self.widget = w.VBox([
@@ -322,6 +324,9 @@ class FlightPanel(WidgetMixin):
                 ok = ok and report is not None and bool(report.plans)
             b.disabled = not ok
             b.tooltip = c.why_not(name) or b.description
+        if self.setup is not None and not self.setup.valid and c.state is PanelState.DISCONNECTED:
+            self.buttons["connect"].disabled = True  # nothing runs until every drone entry is valid
+            self.buttons["connect"].tooltip = "fix the drone entries first"
         self.emergency_button.disabled = False  # always there, always enabled
         self.mode_input.disabled = self.time_scale_input.disabled = c.state is not PanelState.DISCONNECTED
         kind = "error" if c.state is PanelState.STOPPED else "ok" if c.connected else "muted"
