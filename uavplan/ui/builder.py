@@ -409,12 +409,9 @@ class EnvironmentBuilder(WidgetMixin):
             self._schedule_preview()
 
     def _schedule_preview(self) -> None:
-        """Redraw the 3D view soon (in a running kernel) or now (no event loop: scripts, tests)."""
-        import asyncio
-
-        try:
-            loop = asyncio.get_running_loop()
-        except RuntimeError:
+        """Redraw the 3D view soon (in a Jupyter kernel, on its event loop) or now (scripts, tests)."""
+        loop = _kernel_loop()
+        if loop is None:
             self._draw_preview()
             return
         if self._preview_handle is not None:
@@ -486,6 +483,25 @@ class EnvironmentBuilder(WidgetMixin):
                 self.file_message.value = message_html(f"saved {path}", "ok")
         except (InvalidInputError, OSError) as exc:
             self.file_message.value = message_html(str(exc), "error")
+
+
+def _kernel_loop():
+    """The running event loop of the Jupyter kernel we are in, or None (a plain script, or a
+    loop that is not the kernel's, such as a test's browser driver)."""
+    import asyncio
+    import sys
+
+    if "ipykernel" not in sys.modules:
+        return None
+    from IPython import get_ipython
+
+    shell = get_ipython()
+    if shell is None or getattr(shell, "kernel", None) is None:
+        return None
+    try:
+        return asyncio.get_running_loop()
+    except RuntimeError:
+        return None
 
 
 def _check_grid_size(shape: Sequence[int]) -> None:
