@@ -349,8 +349,9 @@ def time_peer(peer: Peer, case: Case, c: int) -> dict:
             "rate": expansions / total if expansions else None}
 
 
-def bench_case(case: Case, c: int, per_voxel: dict, budget: float, memory_gb: float) -> None:
-    """Print one table row per peer for one map and connectivity."""
+def bench_case(case: Case, c: int, per_voxel: dict, budget: float, memory_gb: float) -> dict:
+    """Print one table row per peer for one map and connectivity; return the summary row."""
+    summary = {}
     voxels = case.blocked.size
     ours = None
     published = [p for _s, _t, p in case.problems]
@@ -363,6 +364,7 @@ def bench_case(case: Case, c: int, per_voxel: dict, budget: float, memory_gb: fl
             why = f"needs ~{memory / 1e9:.1f} GB" if memory > memory_gb * 1e9 else f"predicted {predicted:.0f} s"
             print(f"{row} skipped: {why} | | | | | | |")
             per_voxel[key] = max(per_voxel.get(key, 0.0), 2 * budget / voxels)  # stays skipped on larger maps
+            summary[peer.name] = "–"
             continue
         r = time_peer(peer, case, c)
         per_voxel[key] = max(per_voxel.get(key, 0.0), (r["time"] + r["build"]) / voxels)
@@ -376,13 +378,17 @@ def bench_case(case: Case, c: int, per_voxel: dict, budget: float, memory_gb: fl
         rate = f"{r['rate'] / 1e6:.2f}" if r["rate"] else ""
         print(f"{row} {rule} | {np.mean(r['costs']):.3f}{mark} | {r['time'] * 1e3:.1f} | {r['build'] * 1e3:.0f} | "
               f"{r['time'] / ours['time']:.1f} | {rate} | {r['peak'] / 1e6:.0f} |", flush=True)
+        summary[peer.name] = f"{r['time'] / ours['time']:.1f}" + ("*" if mark.startswith("*") else "")
+        if peer.name == "ours A*":
+            summary[peer.name] = f"{r['time'] * 1e3:.1f} | {rate} | {r['peak'] / 1e6:.0f}"
+    return summary
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--maps", nargs="*", help="only these cases (names as printed)")
     parser.add_argument("--connectivity", nargs="*", type=int, default=[6, 26])
-    parser.add_argument("--budget", type=float, default=20.0, help="skip a peer predicted to take longer [s]")
+    parser.add_argument("--budget", type=float, default=5.0, help="skip a peer predicted to take longer [s]")
     parser.add_argument("--memory", type=float, default=3.0, help="skip a peer estimated to need more [GB]")
     parser.add_argument("--quick", action="store_true", help="32^3 and 64^3 only")
     parser.add_argument("--warframe", type=int, default=3, help="problems per Warframe map")
@@ -407,11 +413,19 @@ def main(argv=None) -> int:
           "| peak [MB] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     per_voxel: dict = {}  # (peer, connectivity) -> the largest seconds per voxel and route so far
+    summaries = []
     for name, make in cases:
         if not args.maps or name in args.maps:
             case = make()
             for c in args.connectivity:
-                bench_case(case, c, per_voxel, args.budget, args.memory)
+                summaries.append((case.name, f"{case.blocked.size:,}", c,
+                                  bench_case(case, c, per_voxel, args.budget, args.memory)))
+    others = [p.name for p in PEERS[1:]]
+    print("\nSummary: ours A* per route, and each peer's time as a multiple of it (– skipped, * other cost)\n")
+    print("| map | voxels | conn | ours A* [ms] | exp/s [M] | peak [MB] | " + " | ".join(others) + " |")
+    print("|---" * (6 + len(others)) + "|")
+    for name, voxels, c, row in summaries:
+        print(f"| {name} | {voxels} | {c} | {row['ours A*']} | " + " | ".join(row[p] for p in others) + " |")
     print(f"\nload average at the end {os.getloadavg()[0]:.2f} (2 cores, shared with other work)")
     print("ratio = peer time / ours A* time; * = cost differs from ours (corner cutting finds cheaper routes)")
     return 0

@@ -9,10 +9,10 @@ follows the no-corner-cutting diagonal rule on an array without first building a
 every voxel (far too much memory for 89 M voxels), and none is an A* on arrays.
 
 Search state per cell: ``g`` (float64, 8 bytes; bits all zero = never reached, the start
-holds -0.0) and ``parent`` (uint8, 1 byte: ``m + 1`` = reached by move ``m``, ``START`` =
-the start), allocated zeroed by the caller with ``numpy.zeros`` (``calloc``), so the
-operating system only backs the pages the search touches. The hot loop reads ``g`` only;
-``parent`` is written on improvement and read when walking back.
+holds -0.0), ``parent`` (uint8, 1 byte: ``m + 1`` = reached by move ``m``, ``START`` =
+the start) and, for A* on the heap, ``pos`` (int32, 4 bytes: the cell's heap row + 1),
+allocated zeroed by the caller as anonymous memory maps, so that the operating system
+only backs the pages the search touches.
 
 Moves: the neighbours' occupancy is read once per expansion into a bit mask (bit ``m`` =
 the end of move ``m`` is inside the map and free); a diagonal's bounding box consists of
@@ -21,11 +21,17 @@ cells that are themselves ends of shorter moves, so move ``m`` is allowed exactl
 
 Open list, in the order of the reference :func:`uavplan.search.best_first.best_first`:
 smallest ``f = g + h`` first, then smallest ``h`` (nearer the goal), then first in, first
-out. Two implementations, chosen by the caller:
+out (the order of pushing). Two implementations, chosen by the caller:
 
 * a binary heap of rows ``[g, h, seq, cell]`` (float64; ``seq`` and ``cell`` are exact
-  integers below 2**53; 32 bytes an entry) for any costs; ``f`` is recomputed as ``g + h``
-  when comparing, the very operation the reference uses, so ties break identically;
+  integers below 2**53; 32 bytes a row) for any costs; ``f`` is recomputed as ``g + h``
+  when comparing, the very operation the reference uses, so ties break identically. With
+  ``pos`` (A*), a cell reached more cheaply while queued has its row updated (new ``g``
+  and a new ``seq``, as the reference's new entry would have) and moved up, instead of a
+  second row being added: the reference skips its stale rows when popped, so both take
+  the same live entries off in the same order, but the kernel pops each cell once.
+  Without ``pos`` (Dijkstra, where improvements are rare) stale rows are skipped as in
+  the reference.
 * a bucket queue, when every ``g`` and ``h`` is an integer (4/6-connected grids with the
   manhattan or zero heuristic, both consistent, so a step adds 0, 1 or 2 to ``f``): four
   ``f`` levels in a ring, each an array of first-in-first-out lists indexed by ``h``,
@@ -33,10 +39,13 @@ out. Two implementations, chosen by the caller:
   next]`` rows (16 bytes) of a pool whose freed rows are reused. Push and pop are O(1)
   amortised, against O(log n) for the heap.
 
-Either holds one entry per push not yet popped, so it is as large as the frontier, not
-the map. The queue operations are written out inside the loop rather than called:
-numba increments and decrements the reference count of every array passed to a
-function with loops, which cost more than the operations themselves.
+The open list is as large as the frontier, not the map. The bucket operations are
+written out inside the loop rather than called: numba increments and decrements the
+reference count of every array passed to a function with loops, which would cost more
+than the operations themselves (the heap's sift functions pass two arrays and do
+log n work per call, so there it does not matter). Which queue, and whether a trace is
+kept, is fixed at compile time: the optional arguments are ``None`` or arrays, and numba
+compiles the branches of an argument that is ``None`` away.
 
 The rest is the reference loop line for line: the same order of moves, the same
 stale-entry test, the same cost margin ``eps``; so the kernel expands the same cells in
