@@ -13,17 +13,17 @@ import tempfile
 
 
 def jit(fn):
-    """Compile ``fn`` in nopython mode, cached on disk where possible."""
+    """Compile ``fn`` in nopython mode, releasing the GIL, cached on disk where possible."""
     import numba
 
     try:
-        return numba.njit(cache=True)(fn)
+        return numba.njit(cache=True, nogil=True)(fn)
     except RuntimeError:  # "cannot cache function ...: no locator available"
         pass
     fallback = os.path.join(tempfile.gettempdir(), "uavplan-numba")
     try:
         os.makedirs(fallback, exist_ok=True)
         numba.config.CACHE_DIR = fallback
-        return numba.njit(cache=True)(fn)
+        return numba.njit(cache=True, nogil=True)(fn)
     except (OSError, RuntimeError):
-        return numba.njit(cache=False)(fn)
+        return numba.njit(cache=False, nogil=True)(fn)
