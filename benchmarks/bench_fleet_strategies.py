@@ -176,6 +176,18 @@ def peer_verdict(inst, paths, reassign):
     return len(conflicts), diagonal, kept
 
 
+def peer_cell(inst: MapfInstance, reassign: bool) -> str:
+    """One table cell for cbs-mapf: its sum of costs and time, then (own goals) conflicts and diagonal
+    steps, or (reassigning) whether the goals were kept."""
+    paths, dt = cbs_mapf_plan(inst, reassign=reassign)
+    if paths is None:
+        return f"no plan, {dt:.2f}"
+    conflicts, diagonal, kept = peer_verdict(inst, paths, reassign)
+    if reassign:
+        return f"{mapf_cost(paths)}, {dt:.2f}, {'yes' if kept else 'no'}"
+    return f"{mapf_cost(paths)}, {dt:.2f}, {conflicts}, {diagonal}"
+
+
 def part_2d(args) -> None:
     try:
         import cbs_mapf.planner  # noqa: F401
@@ -194,7 +206,7 @@ def part_2d(args) -> None:
                 shared_path("benchmarks", "hog2", "scenarios", "mapf", "scen-random", f"{name}-random-1.scen"), k)))
     print("\n## 2D instances: ours (4-connected, vertex + swap) against cbs-mapf 0.5 (8-connected)\n")
     print("| instance | agents | prioritized: planned, SoC, s | CBS: SoC, optimal, s | cbs-mapf own goals: SoC, "
-          "s, conflicts, diagonal steps | cbs-mapf reassigning: SoC, goals kept |")
+          "s, conflicts, diagonal steps | cbs-mapf reassigning: SoC, s, goals kept |")
     print("|---|---|---|---|---|---|")
     for name, inst in instances:
         p = inst.problem()
@@ -209,20 +221,8 @@ def part_2d(args) -> None:
             ok = check_mapf(inst.blocked, [inst.starts[a] for a in sorted(sol.paths)],
                             [inst.goals[a] for a in sorted(sol.paths)], xy) == []
             assert ok, f"our plan for {name} fails check_mapf"
-        peer_own, peer_re = "not run", "not run"
-        if have_peer:
-            paths, dt = cbs_mapf_plan(inst, reassign=False)
-            if paths is None:
-                peer_own = f"no plan, {dt:.2f}"
-            else:
-                conflicts, diagonal, _kept = peer_verdict(inst, paths, False)
-                peer_own = f"{mapf_cost(paths)}, {dt:.2f}, {conflicts}, {diagonal}"
-            paths, dt = cbs_mapf_plan(inst, reassign=True)
-            if paths is None:
-                peer_re = f"no plan ({dt:.2f} s)"
-            else:
-                _c, _d, kept = peer_verdict(inst, paths, True)
-                peer_re = f"{mapf_cost(paths)}, {'yes' if kept else 'no'}"
+        peer_own = peer_cell(inst, False) if have_peer else "not run"
+        peer_re = peer_cell(inst, True) if have_peer else "not run"
         print(f"| {name} | {len(inst.starts)} | {len(pp.paths)}, {pp.sum_of_costs}, {t_pp:.2f} | "
               f"{s.sum_of_costs if s.complete else 'incomplete'}, {'yes' if s.optimal else 'no'}, {t_cbs:.2f} | "
               f"{peer_own} | {peer_re} |", flush=True)
