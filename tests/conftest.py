@@ -46,3 +46,17 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "hardware" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.fixture(autouse=True)
+def _agg_backend():
+    """Keep matplotlib on Agg: importing ipympl (the widget tests do, even at collection) makes
+    it the backend, and its toolbar then warns in every later test that makes a figure."""
+    import sys
+
+    if "matplotlib" in sys.modules:
+        import matplotlib
+
+        if (matplotlib.rcParams._get_backend_or_none() or "").lower() != "agg":
+            matplotlib.use("Agg")
+    yield

@@ -25,8 +25,18 @@ def interactive_figure(width_px: int, height_px: int, *, dpi: int = 100, toolbar
     """
     import warnings
 
+    import matplotlib
+
+    before = matplotlib.rcParams._get_backend_or_none()
     from ipympl.backend_nbagg import Canvas, FigureManager
     from matplotlib.figure import Figure
+
+    if matplotlib.rcParams._get_backend_or_none() != before:
+        # importing ipympl's backend makes it pyplot's backend; a widget must not change how the
+        # user's own plt figures are shown (inline stays inline, Agg stays Agg)
+        import matplotlib.pyplot as plt
+
+        plt.switch_backend(before if before is not None else matplotlib.rcsetup._auto_backend_sentinel)
 
     fig = Figure(figsize=(width_px / dpi, height_px / dpi), dpi=dpi)
     canvas = Canvas(fig)
