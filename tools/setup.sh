@@ -30,7 +30,7 @@ PYTHON=${PYTHON:-python3}
 pip_quiet .venv/bin/python -m pip install -q --upgrade pip
 pip_quiet .venv/bin/python -m pip install -q -e ".[dev]"
 # djitellopy is only an independent check in the tests; its video dependencies are not needed.
-pip_quiet .venv/bin/python -m pip install -q --no-deps "djitellopy==2.5.0" av "cbs-mapf==0.5"
+pip_quiet .venv/bin/python -m pip install -q --no-deps "djitellopy==2.5.0" av "cbs-mapf==0.5" "space-time-astar==0.8"
 .venv/bin/python -c "import uavplan, numba, vedo, jupytext, nbclient, hypothesis" \
   || { echo "setup: the environment is incomplete" >&2; exit 1; }
 echo "setup: ready ($(.venv/bin/python --version), uavplan $(.venv/bin/python -c 'import uavplan; print(uavplan.__version__)'))"

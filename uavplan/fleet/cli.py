@@ -26,8 +26,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="flight limits: the Tello EDU's (default) or the thesis planner's")
     parser.add_argument("--connectivity", type=int, choices=(6, 18, 26), default=None,
                         help="moves of the search: 6 (axis steps, default of the limits), 18 or 26 (diagonals)")
-    parser.add_argument("--try-orders", type=int, default=0, metavar="N",
-                        help="when some drones fail, try up to N other planning orders")
+    parser.add_argument("--strategy", choices=("sequential", "prioritized", "cbs"), default="sequential",
+                        help="sequential: the thesis's method (default); prioritized or cbs: plan in space and time")
+    parser.add_argument("--time-limit", type=float, default=10.0, metavar="S",
+                        help="time limit of the cbs search [s] (default 10); then the best plan found")
+    parser.add_argument("--try-orders", type=int, default=None, metavar="N",
+                        help="when some drones fail, try up to N other planning orders (default 0, or 10 when timed)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the random orders (with --try-orders)")
     parser.add_argument("--engine", choices=ENGINES, default="kernel", help="compiled kernel or reference A*")
     parser.add_argument("--out", metavar="plan.json", help="write the plan file (format uavplan.plan, version 1)")
@@ -38,8 +42,10 @@ def run(args: argparse.Namespace) -> int:
     try:
         room = Room.load(args.room)
         try:
-            report = plan_fleet(room.voxel_map, room.drones, get_limits(args.limits), connectivity=args.connectivity,
-                                try_orders=args.try_orders, seed=args.seed, engine=args.engine)
+            timed = {"time_limit_s": args.time_limit} if args.strategy != "sequential" else {}
+            report = plan_fleet(room.voxel_map, room.drones, get_limits(args.limits), strategy=args.strategy,
+                                connectivity=args.connectivity, try_orders=args.try_orders, seed=args.seed,
+                                engine=args.engine, **timed)
         except InvalidInputError as exc:
             raise InvalidInputError(f"file {args.room}: {exc}") from None
     except InvalidInputError as exc:

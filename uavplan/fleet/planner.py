@@ -43,9 +43,15 @@ from uavplan.world.voxel_map import box_dilate
 
 
 def plan_fleet(voxel_map: Any, drones: Iterable[Any], limits: FlightLimits | str = "tello", *,
-               connectivity: int | None = None, order: Sequence[Any] | None = None, try_orders: int = 0,
-               seed: int = 0, engine: str = "kernel", compare: bool = True) -> PlanReport:
+               strategy: str = "sequential", connectivity: int | None = None, order: Sequence[Any] | None = None,
+               try_orders: int | None = None, seed: int = 0, engine: str = "kernel", compare: bool = True,
+               **timed_options: Any) -> PlanReport:
     """Plan every drone of a room, each route an obstacle for the drones after it.
+
+    With ``strategy="prioritized"`` or ``"cbs"`` the drones are planned in space and time
+    instead (:func:`uavplan.fleet.strategies.plan_fleet_timed`; ``timed_options``:
+    ``time_limit_s``, ``node_limit``, ``max_expansions``, ``timing``), and the answer is a
+    :class:`~uavplan.fleet.timed.TimedPlanReport`: the same report, with each drone's schedule.
 
     Parameters
     ----------
@@ -54,13 +60,16 @@ def plan_fleet(voxel_map: Any, drones: Iterable[Any], limits: FlightLimits | str
     drones : iterable of DroneTask, dicts or ``(id, start_cell, goal_cell)``
         Pads ``(i, j)`` on the floor [voxels]; ids must be unique.
     limits : FlightLimits or {"tello", "thesis"}
+    strategy : {"sequential", "prioritized", "cbs"}
+        ``"sequential"`` is the thesis's method (section VI-C).
     connectivity : int, optional
         6, 18 or 26 (default ``limits.connectivity``).
     order : sequence of ids, optional
         Planning order (default: as given).
-    try_orders : int
+    try_orders : int, optional
         When some drones fail, try up to this many other orders and keep the one that
-        plans the most drones (then the shortest total length). 0: the given order only.
+        plans the most drones (then the shortest total length). Default 0 (the given order
+        only) for ``"sequential"``, 10 for the time-aware strategies.
     seed : int
         Seeds the random orders of the order search.
     engine : {"kernel", "reference"}
@@ -78,7 +87,17 @@ def plan_fleet(voxel_map: Any, drones: Iterable[Any], limits: FlightLimits | str
         Repeated drone ids, an order that is not a permutation of them, limits that do
         not fit the room.
     """
+    if strategy != "sequential":
+        from uavplan.fleet.strategies import plan_fleet_timed  # its "sequential" comes back here
+
+        if try_orders is not None:
+            timed_options["try_orders"] = try_orders
+        return plan_fleet_timed(voxel_map, drones, limits, strategy=strategy, connectivity=connectivity,
+                                order=order, seed=seed, **timed_options)
+    if timed_options:
+        raise InvalidInputError(f"options {sorted(timed_options)} are for the time-aware strategies only")
     t0 = time.perf_counter()
+    try_orders = 0 if try_orders is None else try_orders
     limits = get_limits(limits)
     if connectivity is not None:
         limits = limits.with_connectivity(connectivity)
