@@ -132,7 +132,8 @@ def match_by_id(missions: Mapping[Any, Mission], clients: Mapping[Any, Any]) -> 
 
 def fly_fleet(missions: Mapping[Any, Mission], clients: Mapping[Any, Any], *, mode: str = "parallel",
               abort_all: bool = False, policy: RecoveryPolicy | None = None, log_dir: str | Path | None = None,
-              on_event: Callable[[Event], object] | None = None, reraise: bool = True) -> FleetResult:
+              on_event: Callable[[Event], object] | None = None, reraise: bool = True,
+              sync: Callable[[list, threading.Event], Any] | None = None) -> FleetResult:
     """Fly every mission on its own drone's client, in parallel.
 
     Parameters
@@ -153,6 +154,11 @@ def fly_fleet(missions: Mapping[Any, Mission], clients: Mapping[Any, Any], *, mo
     reraise : bool
         Raise the first exception (or ``KeyboardInterrupt``) again once every drone is
         down; otherwise it is only in the result's ``error``.
+    sync : callable, optional
+        ``sync(drone_ids, abort)`` returns an object with ``wait(drone_id, k) -> bool``
+        (called before step ``k``; ``False`` stops the drone) and ``leave(drone_id)``
+        (called when its mission ends), used instead of the mode's barrier (the
+        synchronised run of timed plans, :mod:`uavplan.mission.timed_run`).
 
     Returns
     -------
@@ -172,7 +178,10 @@ def fly_fleet(missions: Mapping[Any, Mission], clients: Mapping[Any, Any], *, mo
     abort = threading.Event()
     start = threading.Event()
     ids = list(missions)
-    barrier = StepBarrier(ids, abort) if mode == "barrier" else None
+    if sync is not None:
+        barrier = sync(ids, abort)
+    else:
+        barrier = StepBarrier(ids, abort) if mode == "barrier" else None
     results: dict = {}
     errors: list[BaseException] = []
     executors = {}
