@@ -52,6 +52,9 @@ from uavplan.fleet.prioritized import prioritized
 from uavplan.fleet.scenarios import random_scenario
 from uavplan.fleet.strategies import STRATEGIES, plan_fleet_timed
 from uavplan.fleet.timed import step_timing
+from uavplan.mission.fleet_run import emulated_fleet
+from uavplan.mission.timed import timed_missions
+from uavplan.mission.timed_run import closest_approach, fly_timed, separation_of, true_tracks
 from uavplan.viz.figures import save_figure
 from uavplan.viz.schedules import plot_separation, plot_strategy_comparison
 from uavplan.viz.voxels import pads_of, plot_voxel_room
@@ -181,13 +184,26 @@ for name in ("simple1", "simple1b", "circle", "atGoal", "swap2"):
 # %% [markdown]
 # ## Flying the timed plans
 #
-# **Not done yet — waits for issue 6's executor.** Flying a timed plan needs an executor
-# that keeps every drone on its schedule (hover to wait, a barrier per step or clock-based
-# start times) so that the separation planned in time also holds in the air. That executor
-# does not exist yet, so this notebook does not fly anything and shows no flight. When it
-# exists, this section will fly `flat["cbs"]` (environment 3, one layer) and a room with
-# eight or more drones on the emulator (drift off), and check the emulator's true
-# positions of all drones, sampled over the whole flight, with the same separation.
+# Each drone's schedule becomes a *timed mission* (`uavplan.mission.timed`): one SDK command
+# per schedule step, holds as waits (the client's keep-alive keeps a hovering Tello from
+# landing by itself). The run (`uavplan.mission.timed_run.fly_timed`) keeps the fleet in step
+# with a gate before every step: a step planned to start at `s` waits until every other drone
+# has finished its steps planned to end by `s` (a late drone holds the others back), and until
+# the box it sweeps keeps 0.5 m from every other drone's claim (its resting point, or the box of
+# the step it flies). Here `flat["cbs"]` (environment 3, one layer) flies on the emulator
+# (drift off, no faults); the referee is the emulator's true positions of all four drones,
+# sampled every 0.05 emulated s over the whole flight.
+
+# %%
+flight_scale = 20.0 if FAST else 10.0
+timed = timed_missions(flat["cbs"])
+with emulated_fleet({k: m.mission for k, m in timed.items()}, time_scale=flight_scale, seed=0) as (emu, clients):
+    flight = fly_timed(timed, clients, separation=separation_of(one_layer))
+    _t, tracks = true_tracks(emu, {k: c.host for k, c in clients.items()}, dt_s=0.05)
+margin, pair_a, pair_b, _i = closest_approach(tracks, separation_of(one_layer))
+print(flight.fleet.table())
+print(f"steps that waited for another drone: {len(flight.waits)}; closest pair {pair_a}-{pair_b}: "
+      f"{0.5 + margin:.3f} m along its best axis (0.5 m needed)")
 
 # %% [markdown]
 # ## What this notebook asserts
@@ -221,3 +237,6 @@ assert r_big.all_planned and r_big.optimal and check_fleet(r_big).ok
 # the published costs (libMultiRobotPlanning's tests)
 assert [mapf[n][0].sum_of_costs for n in ("simple1", "simple1b", "circle", "atGoal", "swap2")] == [8, 8, 4, 0, 12]
 assert mapf["simple1b"][1].sum_of_costs == 2 and len(mapf["simple1b"][1].failures) == 1
+# the timed plan of environment 3 (one layer) flown on the emulator kept the separation and landed every drone
+assert flight.ok, (flight.deadlock, flight.fleet.table())
+assert margin >= -1e-3, (margin, pair_a, pair_b)
