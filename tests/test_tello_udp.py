@@ -450,7 +450,7 @@ def test_a_port_in_use_is_a_clear_error():
 
 
 def test_addresses_outside_loopback_are_refused(monkeypatch):
-    monkeypatch.delenv("UAVPLAN_LOOPBACK_ONLY", raising=False)  # CI sets it; this test checks both ways (nothing is sent)
+    monkeypatch.delenv("UAVPLAN_LOOPBACK_ONLY", raising=False)  # CI sets it; checked both ways (nothing sent)
     for make in (lambda: Emulator(base="192.168.100.11"), lambda: Emulator(hosts=["127.0.0.11", "10.0.0.1"]),
                  lambda: Emulator(drones=300, base="127.255.255.200"), lambda: Tello("192.168.100.11"),
                  lambda: Swarm(["127.0.0.11", "192.168.100.12"]), lambda: StateReceiver(bind_ip="0.0.0.0"),
