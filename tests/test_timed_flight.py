@@ -14,7 +14,7 @@ import time
 import numpy as np
 import pytest
 
-from uavplan.constraints import FlightLimits
+from uavplan.constraints import FlightLimits, get_limits
 from uavplan.data import path
 from uavplan.fleet.strategies import plan_fleet_timed
 from uavplan.fleet.timed import step_timing_from_mission
@@ -166,3 +166,16 @@ def test_a_drone_that_falls_behind_makes_the_others_wait():
     later = [(k, s.first) for k, m in missions.items() if k != late for s in m.steps if s.start_s >= held_end_s - 1e-9]
     assert later
     assert all(sent[k][first][0] >= done_at for k, first in later), [(k, f, sent[k][f][0], done_at) for k, f in later]
+
+
+@pytest.mark.parametrize("env", [1, 2])
+def test_thesis_rooms_1_and_2_time_aware_keep_separation(env):
+    """The other two thesis rooms, planned by CBS under the Tello's own limits, flown in sync."""
+    room = Room.load(path("environments", f"thesis-{env}.json"))
+    limits = "tello"
+    timing = step_timing_from_mission(get_limits(limits), room.voxel_map.voxel_size, room.voxel_map.shape[2])
+    report = plan_fleet_timed(room.voxel_map, room.drones, limits, strategy="cbs", timing=timing)
+    assert report.all_planned
+    _missions, result, tracks, _sent = fly(room.voxel_map, report)
+    assert result.ok, (result.deadlock, result.fleet.table())
+    assert losses(tracks) == []
