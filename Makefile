@@ -4,7 +4,7 @@ VENV := .venv
 STAMP := $(VENV)/.stamp-setup
 OUT ?= out
 
-.PHONY: setup test test-fast reproduce lint
+.PHONY: setup test test-all test-fast reproduce lint
 
 $(STAMP): pyproject.toml tools/setup.sh
 	bash tools/setup.sh
@@ -12,7 +12,11 @@ $(STAMP): pyproject.toml tools/setup.sh
 
 setup: $(STAMP)
 
+# every test but the long benchmark samples marked slow (those: make test-all)
 test: setup
+	UAVPLAN_LOOPBACK_ONLY=1 $(VENV)/bin/python -m pytest -m "not slow"
+
+test-all: setup
 	UAVPLAN_LOOPBACK_ONLY=1 $(VENV)/bin/python -m pytest
 
 test-fast: setup
