@@ -14,10 +14,10 @@ setup: $(STAMP)
 
 # every test but the long benchmark samples marked slow (those: make test-all)
 test: setup
-	UAVPLAN_LOOPBACK_ONLY=1 $(VENV)/bin/python -m pytest -m "not slow"
+	UAVPLAN_LOOPBACK_ONLY=1 $(VENV)/bin/python -m pytest -m "not slow" --durations=25
 
 test-all: setup
-	UAVPLAN_LOOPBACK_ONLY=1 $(VENV)/bin/python -m pytest
+	UAVPLAN_LOOPBACK_ONLY=1 $(VENV)/bin/python -m pytest --durations=25
 
 test-fast: setup
 	UAVPLAN_LOOPBACK_ONLY=1 $(VENV)/bin/python -m pytest -m "not slow and not browser and not notebook"
