@@ -19,6 +19,7 @@ from tests.voxel_oracle import constrained_cost, first_layer_at_or_above, too_cl
 from uavplan.constraints import TELLO, THESIS
 from uavplan.fleet import Reason, plan_fleet
 from uavplan.fleet.order import candidate_orders
+from uavplan.mission import MissionError, to_mission
 from uavplan.search.check import check_route
 from uavplan.world.rooms import DroneTask
 from uavplan.world.voxel_map import VoxelMap
@@ -80,7 +81,15 @@ def test_fleet_routes_are_valid_separated_and_optimal_for_what_was_left(case):
             pts = [list(vm.center(p)) for p in r.route]
             pts[0][2] = pts[-1][2] = 0.0
             assert sum(math.dist(a, b) for a, b in zip(pts, pts[1:])) == pytest.approx(r.length_m)
-            assert r.predicted_time_s == pytest.approx(r.length_m / limits.cruise_speed_m_s)
+            # the time of the route's own SDK mission, which is longer than cruising the length
+            # (take-off, accelerations, landing, the gaps between commands)
+            try:
+                mission_time = to_mission(r, limits, "compact", takeoff_height_m=0.8).predicted_time_s
+            except MissionError:  # a climb under 20 cm: the SDK cannot fly it, the cruise estimate stands
+                mission_time = r.length_m / limits.cruise_speed_m_s
+            else:
+                assert r.predicted_time_s > r.length_m / limits.cruise_speed_m_s
+            assert r.predicted_time_s == pytest.approx(mission_time)
             earlier_routes.append(r.route)
             continue
         assert str(k) in r.message

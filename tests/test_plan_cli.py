@@ -20,7 +20,10 @@ def test_all_planned_gives_a_table_and_exit_0(capsys):
     rows = [line.split() for line in out.splitlines() if line[:1].isdigit() and " of " not in line]
     assert [(r[0], r[1], r[3]) for r in rows] == [("1", "planned", "5.50"), ("2", "planned", "4.50"),
                                                   ("3", "planned", "7.00"), ("4", "planned", "5.00")]
-    assert [r[4] for r in rows] == ["11.0", "9.0", "14.0", "10.0"]  # seconds at 0.5 m/s
+    # each drone's mission time: more than cruising its length at 0.5 m/s, and longer for a longer route
+    times = [float(r[4]) for r in rows]
+    assert all(t > float(r[3]) / 0.5 for t, r in zip(times, rows))
+    assert times[2] == max(times) and times[1] == min(times)
     assert "4 of 4 drones planned" in out
 
 
@@ -46,11 +49,14 @@ def test_json_output_is_the_plan_file(capsys, tmp_path):
     assert written["room"]["name"] == "thesis-environment-3" and written["room"]["shape"] == [6, 6, 4]
     assert len(written["room"]["sha256"]) == 64
     d1 = written["drones"][0]
-    assert d1["length_m"] == 7.5 and d1["predicted_time_s"] == 15.0
+    assert d1["length_m"] == 7.5
+    # the time of the drone's SDK mission: cruising 7.5 m at 0.5 m/s (15 s) plus take-off, landing, accelerations
+    assert d1["predicted_time_s"] > 15.0
     assert d1["route_voxels"][0] == [0, 0, 0] and d1["route_voxels"][-1] == [5, 5, 0]
     assert d1["waypoints_m"][0] == [0.0, 0.0, 0.0] and d1["waypoints_m"][-1] == [2.5, 2.5, 0.0]
-    assert written["summary"] == {"drones": 4, "planned": 4, "failed": 0, "total_length_m": 26.0,
-                                  "total_predicted_time_s": 52.0, "orders_tried": 1}
+    total_time = written["summary"].pop("total_predicted_time_s")
+    assert total_time == pytest.approx(sum(d["predicted_time_s"] for d in written["drones"]))
+    assert written["summary"] == {"drones": 4, "planned": 4, "failed": 0, "total_length_m": 26.0, "orders_tried": 1}
     assert written["comparison"] is None
 
 

@@ -310,7 +310,8 @@ def make_plan(task: DroneTask, r: vs.VoxelRoute, voxel_map: Any, limits: FlightL
         drone_id=task.id, start_cell=tuple(task.start_cell), goal_cell=tuple(task.goal_cell), route=r.route,
         waypoints_m=waypoints, length_m=length, climb_m=climb, cruise_m=round(length - climb - descent, 9),
         descent_m=descent, node_count_length_m=round(len(r.route) * v, 9), moves=len(r.route) - 1,
-        predicted_time_s=predicted_time_s(waypoints, limits), connectivity=limits.connectivity,
+        predicted_time_s=predicted_time_s(waypoints, limits, landing_height_m=descent),
+        connectivity=limits.connectivity,
         n_expanded=r.cruise.n_expanded if r.cruise is not None else 0)
 
 

@@ -54,7 +54,7 @@ class DronePlan:
     moves : int
         Voxel steps of the route (``len(route) - 1``).
     predicted_time_s : float
-        At the cruise speed (:func:`uavplan.fleet.timing.predicted_time_s`) [s].
+        The time of its SDK mission (:func:`uavplan.fleet.timing.predicted_time_s`) [s].
     connectivity : int
         Moves used by the cruise search.
     n_expanded : int
@@ -224,7 +224,7 @@ def format_report(report: PlanReport) -> str:
         lines.append("failures:")
         lines += [f"  drone {k!s}: {f.reason} - {f.message}" for k, f in report.failures.items()]
     lines.append(f"{len(report.plans)} of {len(report)} drones planned; total {report.total_length_m:.2f} m, "
-                 f"{report.total_time_s:.1f} s at {report.limits.cruise_speed_m_s:g} m/s; order "
+                 f"{report.total_time_s:.1f} s of flight at {report.limits.cruise_speed_m_s:g} m/s cruise; order "
                  f"{', '.join(map(str, report.order))} ({report.orders_tried} tried); "
                  f"planned in {report.planning_time_s:.2f} s")
     c = report.comparison

@@ -1,11 +1,15 @@
-"""Predicted flight time of a route: one function, so that a better model can replace it.
+"""Predicted flight time of a route: the time of the SDK mission it becomes.
 
-The model now: every segment flown at the cruise speed, take-off and landing included
-(the thesis's drones flew at 0.5 m/s). Issue 6 (the SDK mission) refines it with the
-take-off and landing durations and the pause of each command.
+The planner's report uses the missions' timing model (:mod:`uavplan.mission.timing`: take-off,
+the climb, every move with its acceleration at the cruise speed, landing, and the client's gap
+between commands), so that the time ``uavplan plan`` prints is the time ``uavplan fly``
+predicts and the emulator flies (issue 6). The route is timed as the compact-style mission
+of a Tello that takes off to its real 0.8 m.
 
 >>> from uavplan.constraints import TELLO
->>> predicted_time_s([(0, 0, 0), (0, 0, 1.25), (2.5, 0, 1.25), (2.5, 0, 0)], TELLO)
+>>> round(predicted_time_s([(0, 0, 0), (0, 0, 1.25), (2.5, 0, 1.25), (2.5, 0, 0)], TELLO, landing_height_m=1.25), 1)
+16.7
+>>> cruise_time_s([(0, 0, 0), (0, 0, 1.25), (2.5, 0, 1.25), (2.5, 0, 0)], TELLO)
 10.0
 """
 
@@ -16,7 +20,29 @@ from typing import Any
 
 from uavplan.fleet.waypoints import polyline_length
 
+#: the height a Tello EDU's ``takeoff`` brings it to [m] (the thesis preset plans with 1 m)
+TELLO_TAKEOFF_M = 0.8
 
-def predicted_time_s(waypoints_m: Sequence[Sequence[float]], limits: Any) -> float:
-    """Seconds to fly the waypoints [m] at ``limits.cruise_speed_m_s``."""
+
+def cruise_time_s(waypoints_m: Sequence[Sequence[float]], limits: Any) -> float:
+    """Seconds to fly the waypoints [m] at ``limits.cruise_speed_m_s``, nothing else counted."""
     return round(polyline_length(waypoints_m) / limits.cruise_speed_m_s, 9)
+
+
+def predicted_time_s(waypoints_m: Sequence[Sequence[float]], limits: Any,
+                     landing_height_m: float | None = None) -> float:
+    """Seconds from ``command`` to the reply of ``land`` for the mission of these waypoints [m].
+
+    A route the SDK cannot fly (a climb after take-off shorter than its 20 cm) gets
+    :func:`cruise_time_s` instead; ``uavplan fly`` then refuses it, naming the segment.
+    """
+    # imported here: the mission layer builds on the fleet's types, and the planner's report
+    # needs only this one function of it
+    from uavplan.mission.mission import MissionError
+    from uavplan.mission.translate import route_time_s
+
+    try:
+        return round(route_time_s(waypoints_m, limits, landing_height_m=landing_height_m,
+                                  takeoff_height_m=TELLO_TAKEOFF_M), 9)
+    except MissionError:
+        return cruise_time_s(waypoints_m, limits)
