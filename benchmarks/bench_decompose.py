@@ -23,12 +23,11 @@ slower. Not a test: speed is never asserted.
 from __future__ import annotations
 
 import argparse
-import gc
 import math
-import time
 
 import numpy as np
 import shapely
+from timing import best_of  # benchmarks/timing.py, beside this script
 
 from uavplan.decompose import roadmap, vertical_decomposition
 from uavplan.world.polygon_map import PolygonMap
@@ -36,19 +35,6 @@ from uavplan.world.polygon_map import PolygonMap
 VERTICES_PER_OBSTACLE = 10
 
 
-def best_of(repeat: int, fn, *args):
-    """Best wall time [s] of ``repeat`` calls, with garbage collection paused (as timeit does)."""
-    best, out = math.inf, None
-    for _ in range(repeat):
-        gc.collect()
-        gc.disable()
-        try:
-            t0 = time.perf_counter()
-            out = fn(*args)
-            best = min(best, time.perf_counter() - t0)
-        finally:
-            gc.enable()
-    return best, out
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -27,32 +27,15 @@ Not a test: speed is never asserted.
 from __future__ import annotations
 
 import argparse
-import gc
-import math
-import time
 
 import numpy as np
+from timing import best_of  # benchmarks/timing.py, beside this script
 
 from uavplan.constraints import TELLO
 from uavplan.data import path as data_path
 from uavplan.fleet import plan_fleet
 from uavplan.search.voxel import cruise_blocked, pad_columns, plan_route
 from uavplan.world.rooms import DroneTask, Room
-
-
-def best_of(repeat: int, fn, *args, **kwargs):
-    """Best wall time [s] of ``repeat`` calls, garbage collection paused (as timeit does)."""
-    best, out = math.inf, None
-    for _ in range(repeat):
-        gc.collect()
-        gc.disable()
-        try:
-            t0 = time.perf_counter()
-            out = fn(*args, **kwargs)
-            best = min(best, time.perf_counter() - t0)
-        finally:
-            gc.enable()
-    return best, out
 
 
 def rounded(values: list) -> list:
