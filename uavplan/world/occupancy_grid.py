@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from uavplan.errors import CellError, InvalidInputError, MapFormatError
+from uavplan.world.json_format import check_format
 
 FORMAT = "uavplan.occupancy-grid"
 
@@ -143,10 +144,7 @@ class OccupancyGrid:
     @classmethod
     def from_dict(cls, data: dict, source: str | None = None) -> OccupancyGrid:
         """Build from the dict of :meth:`to_dict`; errors name ``source`` and the field."""
-        if not isinstance(data, dict):
-            raise MapFormatError("the top level must be a JSON object", source)
-        if data.get("format") != FORMAT:
-            raise MapFormatError(f"expected {FORMAT!r}, found {data.get('format')!r}", source, "format")
+        check_format(data, FORMAT, None, source)
         rows = data.get("rows")
         if not isinstance(rows, list) or not rows or not all(isinstance(r, str) for r in rows):
             raise MapFormatError("must be a non-empty list of strings", source, "rows")

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from uavplan.errors import InvalidInputError, MapFormatError
+from uavplan.world.json_format import check_format
 
 FORMAT = "uavplan.polygon-map"
 UNITS: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001}
@@ -210,10 +211,7 @@ class PolygonMap:
     @classmethod
     def from_dict(cls, data: Any, source: str | None = None) -> PolygonMap:
         """Build a map from the dict of :meth:`to_dict`; errors name ``source`` and the field."""
-        if not isinstance(data, dict):
-            raise MapFormatError("the top level must be a JSON object", source)
-        if data.get("format") != FORMAT:
-            raise MapFormatError(f"expected {FORMAT!r}, found {data.get('format')!r}", source, "format")
+        check_format(data, FORMAT, None, source)
         unit = data.get("unit", "m")
         if unit not in UNITS:
             raise MapFormatError(f"must be one of {', '.join(UNITS)}; got {unit!r}", source, "unit")

@@ -56,7 +56,8 @@ from typing import Any
 import numpy as np
 
 from uavplan.errors import InvalidInputError, MapFormatError
-from uavplan.world.voxel_map import VoxelMap, check_format, int_list, number_list, positive_number, read_json, shape_for
+from uavplan.world.json_format import check_format
+from uavplan.world.voxel_map import VoxelMap, int_list, number_list, positive_number, read_json, shape_for
 
 FORMAT = "uavplan.room"
 DroneId = int | str

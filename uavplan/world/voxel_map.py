@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from uavplan.errors import CellError, InvalidInputError, MapFormatError
+from uavplan.world.json_format import check_format
 
 FORMAT = "uavplan.voxel-map"
 _EPS = 1e-9
@@ -336,15 +337,6 @@ def read_json(path: str | Path) -> Any:
         raise MapFormatError(f"not valid JSON ({exc})", str(path)) from None
 
 
-def check_format(data: Any, fmt: str, version: int, source: str | None) -> None:
-    """Raise unless ``data`` is a JSON object of format ``fmt`` and version ``version``."""
-    if not isinstance(data, dict):
-        raise MapFormatError("the top level must be a JSON object", source)
-    if data.get("format") != fmt:
-        raise MapFormatError(f"expected {fmt!r}, found {data.get('format')!r}", source, "format")
-    if data.get("version") != version:
-        raise MapFormatError(f"unsupported version {data.get('version')!r} (this reader knows {version})",
-                             source, "version")
 
 
 def _is_number(x: Any) -> bool:
