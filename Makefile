@@ -17,7 +17,7 @@ test: setup
 	UAVPLAN_LOOPBACK_ONLY=1 $(VENV)/bin/python -m pytest -m "not slow" --durations=25
 
 test-all: setup
-	UAVPLAN_LOOPBACK_ONLY=1 $(VENV)/bin/python -m pytest --durations=25
+	HYPOTHESIS_PROFILE=explore UAVPLAN_LOOPBACK_ONLY=1 $(VENV)/bin/python -m pytest --durations=25
 
 test-fast: setup
 	UAVPLAN_LOOPBACK_ONLY=1 $(VENV)/bin/python -m pytest -m "not slow and not browser and not notebook"

@@ -20,8 +20,16 @@ from hypothesis import HealthCheck, settings  # noqa: E402
 
 from uavplan.data import shared_dir  # noqa: E402
 
+# `make test` and CI: derandomized, so every run draws the same examples (a failure is
+# reproducible and never comes and goes). `make test-all` explores: new random examples every
+# run, five times as many; whatever it finds becomes an explicit @example.
 settings.register_profile(
-    "uavplan", deadline=None, suppress_health_check=[HealthCheck.too_slow], max_examples=60
+    "uavplan", deadline=None, suppress_health_check=[HealthCheck.too_slow], max_examples=60,
+    derandomize=True, database=None, print_blob=True,
+)
+settings.register_profile(
+    "explore", deadline=None, suppress_health_check=[HealthCheck.too_slow], max_examples=300,
+    derandomize=False, print_blob=True,
 )
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "uavplan"))
 

@@ -4,8 +4,12 @@ Each subcommand lives in the module that owns the capability and exposes two fun
 ``add_arguments(parser)`` and ``run(args) -> int``; this file only dispatches, so the
 command line never imports more than the one subcommand it runs.
 
-Exit codes: 0 success, 2 invalid input (the message names the file and field), 3 a run
-that finished with some drones failed.
+Exit codes: 0 success, 2 invalid input (one line on stderr naming the file and field),
+3 a run that finished with some drones failed, 130 interrupted. Every
+:class:`~uavplan.errors.InvalidInputError`, and every operating-system error about a file
+or folder the user named (missing, a folder where a file was expected, no permission),
+becomes that one line and exit code 2; any other exception is a bug and keeps its
+traceback (exit code 1), so that it stays visible.
 """
 
 from __future__ import annotations
@@ -15,6 +19,9 @@ import importlib
 import sys
 
 from uavplan import __version__
+from uavplan.errors import InvalidInputError
+
+EXIT_INVALID = 2
 
 #: subcommand -> (module, one-line help). A module that does not exist yet is left out.
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -46,13 +53,35 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def input_error_message(exc: BaseException) -> str | None:
+    """The one-line message for an error caused by the user's input, or ``None`` for a bug."""
+    if isinstance(exc, InvalidInputError):
+        return _one_line(exc)
+    if isinstance(exc, OSError) and exc.filename is not None:
+        what = exc.strerror or type(exc).__name__
+        names = f"{exc.filename}" + (f" -> {exc.filename2}" if exc.filename2 else "")
+        return _one_line(f"file {names}: {what}")
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "command", None):
         parser.print_help()
         return 0
-    return int(importlib.import_module(args._module).run(args) or 0)
+    try:
+        return int(importlib.import_module(args._module).run(args) or 0)
+    except (InvalidInputError, OSError) as exc:
+        message = input_error_message(exc)
+        if message is None:
+            raise
+        print(f"uavplan {args.command}: error: {message}", file=sys.stderr)
+        return EXIT_INVALID
 
 
 if __name__ == "__main__":
