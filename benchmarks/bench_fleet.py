@@ -34,7 +34,7 @@ from timing import best_of  # benchmarks/timing.py, beside this script
 from uavplan.constraints import TELLO
 from uavplan.data import path as data_path
 from uavplan.fleet import plan_fleet
-from uavplan.search.voxel import cruise_blocked, pad_columns, plan_route
+from uavplan.route.plan import cruise_blocked, pad_columns, plan_route
 from uavplan.world.rooms import DroneTask, Room
 
 

@@ -6,7 +6,7 @@ Run from the repository root::
     .venv/bin/python benchmarks/bench_fleet_strategies.py --quick         # a small version (about 1 min)
     .venv/bin/python benchmarks/bench_fleet_strategies.py --budget-s 600  # stop starting scenarios after 10 min
 
-Part 1, drones (3D, TELLO limits, the timing model of ``uavplan.fleet.timed.step_timing``):
+Part 1, drones (3D, TELLO limits, the timing model of ``uavplan.fleet.spacetime.schedule.step_timing``):
 the thesis's three rooms, and generated rooms of 6 x 6 x 4 and 40 x 40 x 12 voxels of 0.5 m
 with a fraction of the voxels above the floor occupied at random (``--densities``), with
 4, 8, 16 and 32 drones on random distinct pads (``--seeds`` seeded scenarios per cell; a

@@ -56,9 +56,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from uavplan.data import shared_path
-from uavplan.search import GridGraph, astar
+from uavplan.search import astar
 from uavplan.search.kernel import grid_astar, grid_dijkstra
-from uavplan.world import load_3dmap, load_3dscen
+from uavplan.world import GridGraph, load_3dmap, load_3dscen
 
 MAX_NONZERO = {6: 1, 18: 2, 26: 3}
 

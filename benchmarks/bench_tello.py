@@ -23,10 +23,10 @@ import time
 
 import numpy as np
 
+from uavplan.sdk import parse_state
+from uavplan.sdk.envelope import FlightEnvelope
 from uavplan.tello import Emulator, StateReceiver, Tello
 from uavplan.tello.addresses import fleet_addresses
-from uavplan.tello.envelope import FlightEnvelope
-from uavplan.tello.protocol import parse_state
 
 INSTANT = FlightEnvelope(latency=(0.0, 0.0))
 

@@ -33,8 +33,8 @@ import matplotlib.pyplot as plt
 
 from uavplan.constraints import TELLO, THESIS
 from uavplan.data import path as data_path
-from uavplan.search.check import check_route
-from uavplan.search.voxel import plain_astar, plan_route
+from uavplan.route.check import check_route
+from uavplan.route.plan import plain_astar, plan_route
 from uavplan.viz.figures import save_figure
 from uavplan.viz.voxels import neighbour_voxels, plot_neighbours, plot_voxel_room, render_room, vedo_usable
 from uavplan.world.rooms import Room

@@ -35,8 +35,8 @@ from uavplan.constraints import TELLO, THESIS, FlightLimits
 from uavplan.data import path as data_path
 from uavplan.data import shared_path
 from uavplan.fleet import Reason, format_report, plan_fleet
-from uavplan.fleet.waypoints import merge_collinear
-from uavplan.search.check import check_route, separation_problems
+from uavplan.route.check import check_route, separation_problems
+from uavplan.route.waypoints import merge_collinear
 from uavplan.viz.figures import save_figure
 from uavplan.viz.voxels import pads_of, render_room
 from uavplan.world.rooms import DroneTask, Room

@@ -40,9 +40,9 @@ import pandas as pd
 from uavplan.data import path as data_path
 from uavplan.data import shared_path
 from uavplan.fleet import plan_fleet
-from uavplan.mission import DEFAULT_TIMING, Geofence, replay, to_mission
-from uavplan.mission.fleet_run import emulated_fleet, fly_fleet
-from uavplan.tello.protocol import COMMANDS
+from uavplan.flight.fleet import emulated_fleet, fly_fleet
+from uavplan.mission import Geofence, to_mission
+from uavplan.sdk import COMMANDS, DEFAULT_TIMING, replay
 from uavplan.viz.figures import save_figure
 from uavplan.viz.state_machine import plot_state_machine
 from uavplan.world.rooms import Room
@@ -55,7 +55,7 @@ TAKEOFF_M = 0.8  # where `takeoff` leaves a Tello (the thesis's planner assumed 
 # ## Table III: the SDK functions of the thesis
 #
 # Every command is checked against these ranges before it is sent (the package's
-# grammar, `uavplan.tello.protocol.COMMANDS`); a move below 20 cm is an error naming the
+# grammar, `uavplan.sdk.COMMANDS`); a move below 20 cm is an error naming the
 # drone and the segment, never a silently rounded command.
 
 # %%
@@ -116,7 +116,7 @@ for style, ms in env1.items():
 # %% [markdown]
 # ## Fig. 53: the state machine of one drone
 #
-# States and transitions are the executor's table (`uavplan.mission.executor.TRANSITIONS`).
+# States and transitions are the executor's table (`uavplan.flight.executor.TRANSITIONS`).
 # After an error reply or a timeout the machine never re-sends a motion blindly: in
 # *checking* it reads the state stream (height, heading, the velocities integrated) and
 # continues (the step was flown, its reply lost), holds (still moving), re-issues once

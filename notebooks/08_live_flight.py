@@ -34,8 +34,8 @@ if os.environ.get("MPLBACKEND", "").lower() != "agg":  # in JupyterLab: the inte
 
 import tempfile
 
+from uavplan.experiments import EXPERIMENT_DRIFT, FlightSession, plan_room, remove_flight
 from uavplan.reproduce import save_table, tables_dir
-from uavplan.telemetry.experiments import EXPERIMENT_DRIFT, FlightSession, plan_room, remove_flight
 from uavplan.telemetry.export import read_flight
 from uavplan.telemetry.reference import Reference
 from uavplan.viz.figures import save_figure

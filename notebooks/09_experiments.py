@@ -45,9 +45,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from uavplan.reproduce import save_table, tables_dir
-from uavplan.telemetry.analysis import analyze
-from uavplan.telemetry.experiments import (
+from uavplan.experiments import (
     EXPERIMENT_DRIFT,
     THESIS_ROOMS,
     results_table,
@@ -55,6 +53,8 @@ from uavplan.telemetry.experiments import (
     run_experiments,
     style_comparison,
 )
+from uavplan.reproduce import save_table, tables_dir
+from uavplan.telemetry.analysis import analyze
 from uavplan.telemetry.odometry import error_growth, odometry_error
 from uavplan.telemetry.reference import Reference
 from uavplan.telemetry.thesis_results import FIGURE_ONLY, thesis_tables

@@ -44,17 +44,17 @@ import numpy as np
 from uavplan.constraints import TELLO, FlightLimits
 from uavplan.data import path as data_path
 from uavplan.data import shared_path
+from uavplan.fleet import STRATEGIES, plan_fleet
 from uavplan.fleet.cbs import cbs
 from uavplan.fleet.check import check_fleet, pair_gaps
 from uavplan.fleet.compare import compare, markdown_table, summarise
 from uavplan.fleet.mapf import MapfInstance
 from uavplan.fleet.prioritized import prioritized
 from uavplan.fleet.scenarios import random_scenario
-from uavplan.fleet.strategies import STRATEGIES, plan_fleet_timed
-from uavplan.fleet.timed import step_timing
-from uavplan.mission.fleet_run import emulated_fleet
-from uavplan.mission.timed import timed_missions
-from uavplan.mission.timed_run import closest_approach, fly_timed, separation_of, true_tracks
+from uavplan.fleet.spacetime.schedule import step_timing
+from uavplan.flight.fleet import emulated_fleet
+from uavplan.flight.schedule_gate import closest_approach, fly_timed, separation_of, true_tracks
+from uavplan.mission.scheduled import timed_missions
 from uavplan.viz.figures import save_figure
 from uavplan.viz.schedules import plot_separation, plot_strategy_comparison
 from uavplan.viz.voxels import pads_of, plot_voxel_room
@@ -75,7 +75,7 @@ print(f"one tick = {timing.tick_s:g} s; take-off {timing.takeoff_s:g} s -> {timi
 # at different moments.
 
 # %%
-reports = {s: plan_fleet_timed(room3.voxel_map, room3.drones, TELLO, strategy=s) for s in STRATEGIES}
+reports = {s: plan_fleet(room3.voxel_map, room3.drones, TELLO, strategy=s) for s in STRATEGIES}
 
 
 def shared_voxels(report):
@@ -105,7 +105,7 @@ for s, r in reports.items():
 
 # %%
 one_layer = FlightLimits(name="one-layer", takeoff_height_m=1.0, min_height_m=1.0, max_height_m=1.25)
-flat = {s: plan_fleet_timed(room3.voxel_map, room3.drones, one_layer, strategy=s) for s in STRATEGIES}
+flat = {s: plan_fleet(room3.voxel_map, room3.drones, one_layer, strategy=s) for s in STRATEGIES}
 for s, r in flat.items():
     layers = sorted({k for sch in r.schedules.values() for k in sch.cruise_layers})
     print(f"{s:12s} planned {len(r.plans)}/4 {sorted(r.plans)}, cruise layers used {layers}, "
@@ -161,7 +161,7 @@ save_figure(ax.figure, "10_strategy_comparison")
 
 # %%
 big = random_scenario((40, 40, 12), 0.2, 16, np.random.default_rng(2021), seed=2021)
-r_big = plan_fleet_timed(big.voxel_map, big.drones, TELLO, strategy="cbs", time_limit_s=10.0)
+r_big = plan_fleet(big.voxel_map, big.drones, TELLO, strategy="cbs", time_limit_s=10.0)
 print(f"{len(r_big.plans)}/16 planned in {r_big.planning_time_s:.2f} s, optimal: {r_big.optimal} ({r_big.message})")
 
 # %% [markdown]
@@ -184,9 +184,9 @@ for name in ("simple1", "simple1b", "circle", "atGoal", "swap2"):
 # %% [markdown]
 # ## Flying the timed plans
 #
-# Each drone's schedule becomes a *timed mission* (`uavplan.mission.timed`): one SDK command
+# Each drone's schedule becomes a *timed mission* (`uavplan.mission.scheduled`): one SDK command
 # per schedule step, holds as waits (the client's keep-alive keeps a hovering Tello from
-# landing by itself). The run (`uavplan.mission.timed_run.fly_timed`) keeps the fleet in step
+# landing by itself). The run (`uavplan.flight.schedule_gate.fly_timed`) keeps the fleet in step
 # with a gate before every step: a step planned to start at `s` waits until every other drone
 # has finished its steps planned to end by `s` (a late drone holds the others back), and until
 # the box it sweeps keeps 0.5 m from every other drone's claim (its resting point, or the box of

@@ -1,4 +1,4 @@
-"""An independent description of grid moves, written apart from uavplan.search.grid.
+"""An independent description of grid moves, written apart from uavplan.world.grid_graph.
 
 Builds the networkx graph of a grid: 4-connected steps between free cells, and for
 8-connectivity the diagonal steps whose two orthogonal neighbours are both free (the

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from uavplan.experiments import fly_recorded, plan_room
 from uavplan.telemetry.analysis import analyze
-from uavplan.telemetry.experiments import fly_recorded, plan_room
 from uavplan.telemetry.odometry import odometry_error
 
 

@@ -19,12 +19,12 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from uavplan.constraints import TELLO
+from uavplan.fleet import plan_fleet
 from uavplan.fleet.cbs import cbs
 from uavplan.fleet.check import check_fleet, check_mapf
 from uavplan.fleet.prioritized import prioritized
-from uavplan.fleet.spacetime import GridProblem
-from uavplan.fleet.strategies import plan_fleet_timed
-from uavplan.fleet.timed import StepTiming
+from uavplan.fleet.spacetime.model import GridProblem
+from uavplan.fleet.spacetime.schedule import StepTiming
 from uavplan.world.voxel_map import VoxelMap
 
 #: a short take-off (2 ticks) and landing (1 tick), so that the joint state space stays small
@@ -267,7 +267,7 @@ def test_cbs_equals_the_brute_force_optimum_for_two_drones(inst):
     vm, drones = inst
     best = drone_optimum(vm, drones, TELLO, SHORT)
     assume(best is not None)
-    r = plan_fleet_timed(vm, drones, TELLO, strategy="cbs", timing=SHORT, time_limit_s=20)
+    r = plan_fleet(vm, drones, TELLO, strategy="cbs", timing=SHORT, time_limit_s=20)
     assert r.all_planned and r.optimal, r.message
     assert r.sum_of_costs_s == best * SHORT.tick_s
     assert check_fleet(r).ok
@@ -283,7 +283,7 @@ def test_cbs_equals_the_brute_force_optimum_for_two_drones(inst):
 def test_cbs_keeps_the_separation_where_the_classic_rules_would_not(shape, obstacles, drones):
     vm = VoxelMap.from_voxels(shape, obstacles, 0.5)
     best = drone_optimum(vm, drones, TELLO, SHORT)
-    r = plan_fleet_timed(vm, drones, TELLO, strategy="cbs", timing=SHORT)
+    r = plan_fleet(vm, drones, TELLO, strategy="cbs", timing=SHORT)
     assert r.optimal and r.sum_of_costs_s == best
     assert check_fleet(r).ok
 
@@ -297,7 +297,7 @@ def test_cbs_equals_the_brute_force_optimum_for_three_drones(drones):
     vm = VoxelMap(np.zeros((3, 2, 3), bool), 0.5)
     best = drone_optimum(vm, drones, TELLO, SHORT)
     assert best is not None
-    r = plan_fleet_timed(vm, drones, TELLO, strategy="cbs", timing=SHORT, time_limit_s=30)
+    r = plan_fleet(vm, drones, TELLO, strategy="cbs", timing=SHORT, time_limit_s=30)
     assert r.optimal and r.sum_of_costs_s == best
     assert check_fleet(r).ok
 

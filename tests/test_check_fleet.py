@@ -12,7 +12,7 @@ import pytest
 
 from uavplan.constraints import TELLO, FlightLimits
 from uavplan.fleet.check import check_fleet, check_mapf, check_schedules
-from uavplan.fleet.timed import TimedRoute, TimedWaypoint
+from uavplan.fleet.spacetime.schedule import TimedRoute, TimedWaypoint
 from uavplan.world.voxel_map import VoxelMap
 
 ROOM = VoxelMap(np.zeros((6, 6, 4), bool), 0.5)
@@ -162,12 +162,11 @@ def test_mapf_rules():
 
 def test_a_failed_drone_stands_on_its_pad():
     from uavplan.fleet.report import DroneFailure, DronePlan, PlanReport, Reason
-    from uavplan.fleet.strategies import TimedPlanReport
 
     a = flight("a", (0, 0), [(0, 0, 2), (1, 0, 2), (1, 0, 1)], (1, 0))  # lands on pad (1, 0)
     plan = DronePlan("a", (0, 0), (1, 0), a.voxels, (), 0.0, 0.0, 0.0, 0.0, 0.0, 0, 0.0)
     failed = DroneFailure("b", Reason.NO_ROUTE, "drone 'b': no route", (1, 0), (5, 5))
-    report = TimedPlanReport({"a": plan, "b": failed}, ("a", "b"), TELLO, 0.5, voxel_map=ROOM, schedules={"a": a})
+    report = PlanReport({"a": plan, "b": failed}, ("a", "b"), TELLO, 0.5, voxel_map=ROOM, schedules={"a": a})
     c = check_fleet(report)
     assert not c.ok and {c.conflicts[0].drone_a, c.conflicts[0].drone_b} == {"a", "b"}
     assert check_fleet(report, standing_failures=False).ok

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from uavplan.constraints import PRESETS, TELLO, THESIS, FlightLimits, get_limits
+from uavplan.constraints import PRESETS, TELLO, THESIS, FlightLimits, resolve_limits
 from uavplan.errors import InvalidInputError
 
 
@@ -24,7 +24,7 @@ def test_thesis_preset_is_the_original_planner():
     band = THESIS.layers(0.5, 4)
     # it climbed to the 1.25 m layer and landed from the 0.75 m layer (thesis-original README)
     assert ((band.takeoff_layer + 0.5) * 0.5, (band.landing_layer + 0.5) * 0.5) == (1.25, 0.75)
-    assert get_limits("thesis") is THESIS and set(PRESETS) == {"tello", "thesis"}
+    assert resolve_limits("thesis") is THESIS and set(PRESETS) == {"tello", "thesis"}
 
 
 @given(st.sampled_from([0.2, 0.25, 0.3, 0.4, 0.5, 0.75, 1.0]), st.floats(0.2, 3.0), st.floats(0.0, 0.2),
@@ -72,7 +72,7 @@ def test_limits_that_do_not_fit_the_room():
     with pytest.raises(InvalidInputError, match=r"take-off height 0\.8 m needs layer 2"):
         TELLO.layers(0.5, 2)
     with pytest.raises(InvalidInputError, match="unknown flight limits"):
-        get_limits("dji")
+        resolve_limits("dji")
 
 
 def test_dict_round_trip_and_unknown_fields():

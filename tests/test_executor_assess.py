@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from uavplan.mission.assess import Verdict, assess, displacement_cm, is_moving
+from uavplan.flight.assess import Verdict, assess, displacement_cm, is_moving
 from uavplan.mission.mission import MissionStep
-from uavplan.tello.protocol.state import TelloState
+from uavplan.sdk.state import TelloState
 from uavplan.tello.state_receiver import StateRecord
 
 

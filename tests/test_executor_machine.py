@@ -7,7 +7,7 @@ from collections import Counter
 import networkx as nx
 import pytest
 
-from uavplan.mission.executor import TRANSITIONS, DroneState, Transition
+from uavplan.flight.executor import TRANSITIONS, DroneState, Transition
 
 pytest.importorskip("matplotlib")
 

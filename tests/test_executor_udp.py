@@ -15,11 +15,11 @@ import pytest
 
 from uavplan.data import path
 from uavplan.fleet import plan_fleet
-from uavplan.mission import DEFAULT_TIMING, Geofence, to_mission
-from uavplan.mission.executor import TRANSITIONS, DroneState
-from uavplan.mission.fleet_run import emulated_fleet, fly_fleet
+from uavplan.flight.executor import TRANSITIONS, DroneState
+from uavplan.flight.fleet import emulated_fleet, fly_fleet
+from uavplan.mission import Geofence, to_mission
+from uavplan.sdk import DEFAULT_TIMING, parse_command
 from uavplan.tello.emulator import Drift, FaultConfig
-from uavplan.tello.protocol import parse_command
 from uavplan.tello.testing import loopback_session
 from uavplan.world.rooms import Room
 

@@ -20,7 +20,7 @@ from uavplan.constraints import TELLO, THESIS
 from uavplan.fleet import Reason, plan_fleet
 from uavplan.fleet.order import candidate_orders
 from uavplan.mission import MissionError, to_mission
-from uavplan.search.check import check_route
+from uavplan.route.check import check_route
 from uavplan.world.rooms import DroneTask
 from uavplan.world.voxel_map import VoxelMap
 

@@ -12,7 +12,7 @@ import pytest
 
 from uavplan.data import data_dir
 from uavplan.fleet import plan_fleet
-from uavplan.fleet.waypoints import merge_collinear
+from uavplan.route.waypoints import merge_collinear
 from uavplan.world.rooms import Room
 
 TABLES = {1: [5.0, 5.0, 5.0, 5.0], 2: [5.5, 4.5, 7.0, 5.0], 3: [7.5, 5.5, 5.5, 7.5]}  # Tables V, VII, IX

@@ -14,14 +14,13 @@ from contextlib import contextmanager
 
 import pytest
 
-from uavplan.cli import build_parser, main
+from uavplan.cli import build_parser, fly, main
 from uavplan.data import path
 from uavplan.errors import InvalidInputError
 from uavplan.fleet import plan_fleet
 from uavplan.fleet.plan_file import write_plan
-from uavplan.mission import cli as fly
+from uavplan.flight.events import read_events
 from uavplan.mission import to_mission
-from uavplan.mission.events import read_events
 from uavplan.tello import emulated_swarm
 from uavplan.tello.registry import open_objects
 from uavplan.tello.testing import LoopbackGuard

@@ -3,7 +3,7 @@
 The independent answer is scipy's Dijkstra on a sparse graph of the allowed moves, built
 here with numpy from the rule as stated (a move of offset ``o`` is allowed when every
 corner of its bounding box, i.e. every cell ``a + c`` with each ``c_i`` in ``{0, o_i}``,
-is inside the map and free), not from :mod:`uavplan.search.grid`.
+is inside the map and free), not from :mod:`uavplan.world.grid_graph`.
 """
 
 from __future__ import annotations
@@ -19,8 +19,10 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 
 from uavplan.errors import CellError, InvalidInputError
-from uavplan.search import GridGraph, astar
-from uavplan.search.kernel import AUTO, grid_astar, grid_dijkstra
+from uavplan.search import astar
+from uavplan.search.kernel import grid_astar, grid_dijkstra
+from uavplan.search.kernel.grid import AUTO
+from uavplan.world import GridGraph
 
 MAX_NONZERO = {4: 1, 8: 2, 6: 1, 18: 2, 26: 3}
 HEURISTICS = ("manhattan", "euclidean", "octile", "zero")
@@ -281,7 +283,7 @@ def test_jit_falls_back_to_a_temporary_cache_folder(monkeypatch, tmp_path):
 
     import numba
 
-    from uavplan.search import _kernel_jit
+    from uavplan.search.kernel import _jit as _kernel_jit
 
     real_njit = numba.njit
     calls = []

@@ -20,7 +20,7 @@ from uavplan.fleet.cbs import cbs
 from uavplan.fleet.check import check_mapf
 from uavplan.fleet.mapf import MapfInstance
 from uavplan.fleet.prioritized import prioritized
-from uavplan.fleet.spacetime import GridProblem
+from uavplan.fleet.spacetime.model import GridProblem
 
 MAPS = ["empty-8-8", "empty-16-16", "empty-32-32", "maze-32-32-2", "random-32-32-10", "random-32-32-20",
         "room-32-32-4", "warehouse-10-20-10-2-1"]

@@ -1,6 +1,6 @@
 """Property tests: random rooms and routes, translated in both styles, replayed geometrically.
 
-The replay (:func:`uavplan.mission.replay`) follows the SDK's meaning of each command
+The replay (:func:`uavplan.sdk.replay`) follows the SDK's meaning of each command
 and knows nothing of the translator; the expected end is the goal pad's voxel centre on
 the floor, computed here from the room. SDK ranges are checked against the SDK 2.0
 guide's numbers written out in this file, not against the package's grammar.
@@ -17,8 +17,9 @@ from hypothesis import strategies as st
 
 from uavplan.constraints import TELLO, THESIS
 from uavplan.fleet import plan_fleet
-from uavplan.mission import Geofence, MissionError, replay, to_mission
-from uavplan.mission.geometry import corners
+from uavplan.geometry import corners
+from uavplan.mission import Geofence, MissionError, to_mission
+from uavplan.sdk import replay
 from uavplan.world.voxel_map import VoxelMap
 
 # SDK 2.0 User Guide: moves 20-500 cm, turns 1-360 degrees, go -500..500 (not all within +-20), speed 10-100

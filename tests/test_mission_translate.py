@@ -10,9 +10,10 @@ from uavplan.constraints import TELLO, THESIS, FlightLimits
 from uavplan.data import path
 from uavplan.fleet import plan_fleet
 from uavplan.fleet.report import DronePlan
-from uavplan.mission import Geofence, MissionError, replay, to_mission
-from uavplan.mission.geometry import corners
+from uavplan.geometry import corners
+from uavplan.mission import Geofence, MissionError, to_mission
 from uavplan.mission.translate import split_cm
+from uavplan.sdk import replay
 from uavplan.world.rooms import Room
 from uavplan.world.voxel_map import VoxelMap
 

@@ -39,9 +39,10 @@ def test_import_is_light_and_warning_free():
 def test_core_modules_work_without_the_extras():
     extra = "\n".join([
         "import numpy as np",
-        "from uavplan.search import GridGraph, astar",
+        "from uavplan.search import astar",
+        "from uavplan.world import GridGraph",
         "assert astar(GridGraph(np.zeros((4, 4), bool), 4), (0, 0), (3, 3), 'manhattan').cost == 6",
-        "for sub in ('decompose', 'fleet', 'mission', 'tello', 'telemetry', 'constraints'):",
+        "for sub in ('decompose', 'route', 'fleet', 'sdk', 'mission', 'tello', 'flight', 'telemetry', 'constraints'):",
         "    try:",
         "        __import__('uavplan.' + sub)",
         "    except ModuleNotFoundError as e:",

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from uavplan.errors import InvalidInputError
 from uavplan.fleet.check import check_mapf
 from uavplan.fleet.prioritized import prioritized
-from uavplan.fleet.spacetime import GridProblem
+from uavplan.fleet.spacetime.model import GridProblem
 
 
 @st.composite

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from uavplan.errors import CellError, InvalidInputError
-from uavplan.search import GridGraph, astar, dijkstra, grassfire
+from uavplan.search import astar, dijkstra, grassfire
+from uavplan.world import GridGraph
 
 SEARCHES = [grassfire, dijkstra, lambda g, s, t: astar(g, s, t, "manhattan")]
 

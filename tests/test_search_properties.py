@@ -11,7 +11,8 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from tests.grid_oracle import grid_nx, is_legal_step
-from uavplan.search import GridGraph, astar, dijkstra, grassfire
+from uavplan.search import astar, dijkstra, grassfire
+from uavplan.world import GridGraph
 
 
 @st.composite

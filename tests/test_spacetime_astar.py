@@ -6,9 +6,9 @@ import numpy as np
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
-from uavplan.fleet.conflicts import ReservationTable
-from uavplan.fleet.spacetime import AgentPath, GridProblem
-from uavplan.fleet.spacetime_astar import Constraints, spacetime_astar
+from uavplan.fleet.spacetime.conflicts import ReservationTable
+from uavplan.fleet.spacetime.model import AgentPath, GridProblem
+from uavplan.fleet.spacetime.search import Constraints, spacetime_astar
 
 
 def earliest_arrival(blocked, start, goal, others):

@@ -13,11 +13,11 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from uavplan.constraints import TELLO, THESIS, FlightLimits
+from uavplan.fleet import plan_fleet
 from uavplan.fleet.check import check_fleet
-from uavplan.fleet.conflicts import SeparationRule, VertexSwapRule, boxes_come_close
-from uavplan.fleet.spacetime import UNREACHABLE, GridProblem, Segment, VoxelProblem, tick_distances
-from uavplan.fleet.strategies import plan_fleet_timed
-from uavplan.fleet.timed import step_timing, step_timing_from_mission
+from uavplan.fleet.spacetime.conflicts import SeparationRule, VertexSwapRule, boxes_come_close
+from uavplan.fleet.spacetime.model import UNREACHABLE, GridProblem, Segment, VoxelProblem, tick_distances
+from uavplan.fleet.spacetime.schedule import step_timing, step_timing_from_mission
 from uavplan.world.rooms import DroneTask
 from uavplan.world.voxel_map import VoxelMap
 
@@ -176,7 +176,7 @@ def test_grid_problem_rules_and_errors():
 
 
 def test_timing_from_the_missions_model_rounds_every_step_up_to_whole_ticks():
-    from uavplan.mission.timing import TimingModel
+    from uavplan.sdk.timing import TimingModel
 
     model = TimingModel()
     t = step_timing_from_mission(TELLO, 0.5, 4, model)
@@ -188,6 +188,6 @@ def test_timing_from_the_missions_model_rounds_every_step_up_to_whole_ticks():
         assert (ticks - 1) * t.tick_s < seconds <= ticks * t.tick_s
     vm = VoxelMap(np.zeros((6, 6, 4), bool), 0.5)
     crossing = [(1, (0, 0), (5, 5)), (2, (0, 5), (5, 0))]
-    r = plan_fleet_timed(vm, crossing, TELLO, strategy="cbs", timing=t)
+    r = plan_fleet(vm, crossing, TELLO, strategy="cbs", timing=t)
     assert r.tick_s == t.tick_s and check_fleet(r).ok
     assert r.schedules[1].waypoints[1].t_s == pytest.approx(t.takeoff_ticks * t.tick_s)

@@ -10,9 +10,9 @@ import pytest
 
 from uavplan.cli import main
 from uavplan.data import path
+from uavplan.experiments import plan_room
 from uavplan.fleet.plan_file import write_plan
 from uavplan.telemetry.analysis import analyze
-from uavplan.telemetry.experiments import plan_room
 from uavplan.telemetry.export import read_flight
 
 

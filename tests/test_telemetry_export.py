@@ -9,11 +9,11 @@ import pandas as pd
 import pytest
 
 from uavplan.errors import InvalidInputError
+from uavplan.sdk import parse_state
 from uavplan.telemetry.export import read_flight, write_parquet, write_xlsx
 from uavplan.telemetry.recorder import FlightRecorder
 from uavplan.telemetry.schema import COLUMNS, SCHEMA, conform
 from uavplan.telemetry.simulate import simulate_flight
-from uavplan.tello.protocol import parse_state
 from uavplan.tello.state_receiver import StateRecord
 
 HOSTS = {"127.0.0.11": 1, "127.0.0.12": "b", "127.0.0.13": 3}

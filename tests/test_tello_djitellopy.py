@@ -21,9 +21,9 @@ import time
 
 import pytest
 
+from uavplan.sdk import STATE_FIELDS, parse_state
 from uavplan.tello import Emulator
 from uavplan.tello.addresses import is_loopback
-from uavplan.tello.protocol import STATE_FIELDS, parse_state
 from uavplan.tello.testing import loopback_session
 
 pytestmark = pytest.mark.udp

@@ -14,10 +14,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from uavplan.sdk import parse_command, parse_reply
+from uavplan.sdk.envelope import FlightEnvelope
+from uavplan.sdk.kinematics import Profile
 from uavplan.tello.emulator import Drift, EmulatedDrone, FaultConfig, FaultInjector, Sensors
-from uavplan.tello.envelope import FlightEnvelope
-from uavplan.tello.kinematics import Profile
-from uavplan.tello.protocol import parse_command, parse_reply
 
 ENV = FlightEnvelope()
 

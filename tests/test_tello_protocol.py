@@ -14,9 +14,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from uavplan.errors import InvalidInputError
-from uavplan.tello.emulator.faults import FaultConfig, FaultInjector
-from uavplan.tello.errors import CommandError
-from uavplan.tello.protocol import (
+from uavplan.sdk import (
     COMMANDS,
     PAD_FIELDS,
     STATE_FIELDS,
@@ -31,7 +29,9 @@ from uavplan.tello.protocol import (
     sdk_velocity,
     world_velocity,
 )
-from uavplan.tello.protocol.state import parse_state_fields
+from uavplan.sdk.state import parse_state_fields
+from uavplan.tello.emulator.faults import FaultConfig, FaultInjector
+from uavplan.tello.errors import CommandError
 
 # SDK 2.0 User Guide: argument names and inclusive ranges
 MOVE = [("x", 20, 500)]

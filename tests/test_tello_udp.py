@@ -20,6 +20,8 @@ import time
 import numpy as np
 import pytest
 
+from uavplan.sdk import ReplyKind, format_state, parse_state
+from uavplan.sdk.envelope import FlightEnvelope
 from uavplan.tello import (
     AddressNotAllowedError,
     CommandError,
@@ -33,8 +35,6 @@ from uavplan.tello import (
     emulated_swarm,
 )
 from uavplan.tello.addresses import check_destination
-from uavplan.tello.envelope import FlightEnvelope
-from uavplan.tello.protocol import ReplyKind, format_state, parse_state
 from uavplan.tello.registry import open_objects
 from uavplan.tello.testing import loopback_session
 

@@ -14,14 +14,14 @@ import time
 import numpy as np
 import pytest
 
-from uavplan.constraints import FlightLimits, get_limits
+from uavplan.constraints import FlightLimits, resolve_limits
 from uavplan.data import path
-from uavplan.fleet.strategies import plan_fleet_timed
-from uavplan.fleet.timed import step_timing_from_mission
-from uavplan.mission.fleet_run import emulated_fleet, fly_fleet
+from uavplan.fleet import plan_fleet
+from uavplan.fleet.spacetime.schedule import step_timing_from_mission
+from uavplan.flight.fleet import emulated_fleet, fly_fleet
+from uavplan.flight.schedule_gate import fly_timed
 from uavplan.mission.geofence import Geofence
-from uavplan.mission.timed import timed_missions
-from uavplan.mission.timed_run import fly_timed
+from uavplan.mission.scheduled import timed_missions
 from uavplan.tello.testing import loopback_session
 from uavplan.world.rooms import Room
 from uavplan.world.voxel_map import VoxelMap
@@ -45,7 +45,7 @@ def loopback_only():
 
 def plan(voxel_map, drones, strategy):
     timing = step_timing_from_mission(ONE_LAYER, voxel_map.voxel_size, voxel_map.shape[2])
-    return plan_fleet_timed(voxel_map, drones, ONE_LAYER, strategy=strategy, timing=timing)
+    return plan_fleet(voxel_map, drones, ONE_LAYER, strategy=strategy, timing=timing)
 
 
 @functools.cache
@@ -173,8 +173,8 @@ def test_thesis_rooms_1_and_2_time_aware_keep_separation(env):
     """The other two thesis rooms, planned by CBS under the Tello's own limits, flown in sync."""
     room = Room.load(path("environments", f"thesis-{env}.json"))
     limits = "tello"
-    timing = step_timing_from_mission(get_limits(limits), room.voxel_map.voxel_size, room.voxel_map.shape[2])
-    report = plan_fleet_timed(room.voxel_map, room.drones, limits, strategy="cbs", timing=timing)
+    timing = step_timing_from_mission(resolve_limits(limits), room.voxel_map.voxel_size, room.voxel_map.shape[2])
+    report = plan_fleet(room.voxel_map, room.drones, limits, strategy="cbs", timing=timing)
     assert report.all_planned
     _missions, result, tracks, _sent = fly(room.voxel_map, report)
     assert result.ok, (result.deadlock, result.fleet.table())

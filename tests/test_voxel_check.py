@@ -7,7 +7,7 @@ import pytest
 
 from tests.voxel_oracle import too_close
 from uavplan.constraints import TELLO, THESIS
-from uavplan.search.check import check_route, separation_problems
+from uavplan.route.check import check_route, separation_problems
 from uavplan.world.voxel_map import VoxelMap
 
 EMPTY = VoxelMap(np.zeros((6, 3, 4), bool), 0.5)

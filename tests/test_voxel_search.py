@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 from tests.voxel_oracle import constrained_cost, first_layer_at_or_above, plain_cost
 from uavplan.constraints import TELLO, THESIS, FlightLimits
 from uavplan.errors import InvalidInputError
-from uavplan.search.check import check_route
-from uavplan.search.voxel import COLUMN_BLOCKED, NO_ROUTE, OUTSIDE_ROOM, plain_astar, plan_route
+from uavplan.route.check import check_route
+from uavplan.route.plan import COLUMN_BLOCKED, NO_ROUTE, OUTSIDE_ROOM, plain_astar, plan_route
 from uavplan.world.voxel_map import VoxelMap
 
 PRESETS = {"tello": TELLO, "thesis": THESIS}

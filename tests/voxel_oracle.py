@@ -1,6 +1,6 @@
 """An independent description of the drone's allowed moves in a voxel room, for the tests.
 
-Written apart from uavplan.search.voxel and uavplan.search.kernel: it builds the directed
+Written apart from uavplan.route.plan and uavplan.search.kernel: it builds the directed
 graph of every allowed move as a scipy sparse matrix and lets scipy's Dijkstra find the
 shortest route. The rules, from the issue text (Reibán 2021, Fig. 43-44):
 

@@ -46,6 +46,9 @@ from uavplan.errors import InvalidInputError
 
 _EPS = 1e-9
 CONNECTIVITIES = (6, 18, 26)
+#: where a Tello EDU's ``takeoff`` leaves it above the floor [m] (the SDK guide; 80 cm): the one place
+#: this number is written (the thesis's planner assumed 1 m, see :data:`THESIS`)
+TELLO_TAKEOFF_HEIGHT_M = 0.8
 
 
 @dataclass(frozen=True)
@@ -109,7 +112,7 @@ class FlightLimits:
     """
 
     name: str = "tello"
-    takeoff_height_m: float = 0.8
+    takeoff_height_m: float = TELLO_TAKEOFF_HEIGHT_M
     min_height_m: float = 0.5
     max_height_m: float = 6.0
     min_move_m: float = 0.2
@@ -224,11 +227,18 @@ THESIS = FlightLimits(name="thesis", takeoff_height_m=1.0, min_height_m=0.75, su
 PRESETS: dict[str, FlightLimits] = {"tello": TELLO, "thesis": THESIS}
 
 
-def get_limits(name: str | FlightLimits) -> FlightLimits:
-    """A preset by name (``"tello"`` or ``"thesis"``), or the limits given."""
-    if isinstance(name, FlightLimits):
-        return name
-    try:
-        return PRESETS[name]
-    except (KeyError, TypeError):
-        raise InvalidInputError(f"unknown flight limits {name!r}; choose one of {', '.join(PRESETS)}") from None
+def resolve_limits(limits: str | FlightLimits, connectivity: int | None = None) -> FlightLimits:
+    """The :class:`FlightLimits` of a preset's name (``"tello"`` or ``"thesis"``), or the limits
+    given; with ``connectivity`` (6, 18 or 26), those limits with that many moves.
+
+    Every public function that takes limits calls this once, at its entry; internal functions
+    take :class:`FlightLimits` only.
+    """
+    if isinstance(limits, FlightLimits):
+        resolved = limits
+    else:
+        try:
+            resolved = PRESETS[limits]
+        except (KeyError, TypeError):
+            raise InvalidInputError(f"unknown flight limits {limits!r}; choose one of {', '.join(PRESETS)}") from None
+    return resolved if connectivity is None else resolved.with_connectivity(connectivity)

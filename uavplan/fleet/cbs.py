@@ -3,8 +3,8 @@
 Sharon, Stern, Felner and Sturtevant (2015), *Conflict-based search for optimal
 multi-agent pathfinding*, Artificial Intelligence 219. The high level searches a tree of
 constraint sets, cheapest first; each node has one timed path per agent, the fastest under
-that agent's constraints (:func:`~uavplan.fleet.spacetime_astar.spacetime_astar`). The
-earliest conflict of a node (:func:`~uavplan.fleet.conflicts.conflicts_between`) is
+that agent's constraints (:func:`~uavplan.fleet.spacetime.search.spacetime_astar`). The
+earliest conflict of a node (:func:`~uavplan.fleet.spacetime.conflicts.conflicts_between`) is
 split in two children: in one, the first agent may not start the action it was doing at
 that tick when it did; in the other, the second agent may not. Every conflict-free
 solution keeps one of the two, so the first conflict-free node taken off the open list
@@ -28,7 +28,7 @@ started from) with ``optimal=False`` and a message that says so and gives the lo
 Examples
 --------
 >>> import numpy as np
->>> from uavplan.fleet.spacetime import GridProblem
+>>> from uavplan.fleet.spacetime.model import GridProblem
 >>> blocked = np.ones((5, 2), bool); blocked[:, 0] = False; blocked[2, 1] = False
 >>> s = cbs(GridProblem(blocked, [(0, 0), (1, 0)], [(4, 0), (3, 0)]))   # libMultiRobotPlanning simple1
 >>> s.sum_of_costs, s.optimal
@@ -43,10 +43,10 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
-from uavplan.fleet.conflicts import AvoidanceTable, ReservationTable, conflicts_between
 from uavplan.fleet.prioritized import prioritized
-from uavplan.fleet.spacetime import UNREACHABLE, FleetSolution
-from uavplan.fleet.spacetime_astar import MAX_EXPANSIONS, Constraints, spacetime_astar
+from uavplan.fleet.spacetime.conflicts import AvoidanceTable, ReservationTable, conflicts_between
+from uavplan.fleet.spacetime.model import UNREACHABLE, FleetSolution
+from uavplan.fleet.spacetime.search import MAX_EXPANSIONS, Constraints, spacetime_astar
 
 _NO_CONSTRAINTS = Constraints()
 #: how many of a node's earliest conflicts are tried for a cardinal one

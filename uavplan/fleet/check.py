@@ -1,8 +1,8 @@
 """Independent checks of fleet plans over continuous time (the referee of every test).
 
 Written apart from the planners: it reads only the metre schedules
-(:class:`~uavplan.fleet.timed.TimedRoute`), the drones' pads, the room and the flight
-limits, and shares no code with :mod:`uavplan.fleet.conflicts` or the searches.
+(:class:`~uavplan.fleet.spacetime.schedule.TimedRoute`), the drones' pads, the room and the flight
+limits, and shares no code with :mod:`uavplan.fleet.spacetime.conflicts` or the searches.
 
 :func:`check_fleet`
     Samples every drone's position finely over the whole flight (a fixed step, plus every
@@ -35,6 +35,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+from uavplan.constraints import resolve_limits
 
 _TOL = 1e-6  # metres and seconds
 
@@ -105,11 +107,11 @@ def check_fleet(report: Any, limits: Any = None, *, dt_s: float = 0.02, voxel_ma
     report : PlanReport
         A timed report (with ``schedules``), or a time-less one: its routes are then flown
         at once from ``t = 0`` without waiting
-        (:func:`~uavplan.fleet.timed.timed_route_from_route`), as the thesis flew them.
+        (:func:`~uavplan.fleet.spacetime.schedule.timed_route_from_route`), as the thesis flew them.
         A drone that got no route stands on its start pad the whole time, and is checked
         there too (unless ``standing_failures`` is False: failed drones are taken away).
     limits : FlightLimits, optional
-        Separation, speed and heights (default ``report.limits``).
+        Separation, speed and heights, or a preset's name (default ``report.limits``).
     dt_s : float
         Sampling step [s] (waypoint times and midpoints are sampled as well).
     voxel_map : VoxelMap, optional
@@ -117,9 +119,9 @@ def check_fleet(report: Any, limits: Any = None, *, dt_s: float = 0.02, voxel_ma
     standing_failures : bool
         Check the planned drones against the failed ones standing on their pads.
     """
-    from uavplan.fleet.timed import timed_route_from_route
+    from uavplan.fleet.spacetime.schedule import timed_route_from_route
 
-    limits = limits if limits is not None else report.limits
+    limits = resolve_limits(limits if limits is not None else report.limits)
     vm = voxel_map if voxel_map is not None else getattr(report, "voxel_map", None)
     schedules = dict(getattr(report, "schedules", None) or {})
     pads = {}
@@ -137,7 +139,7 @@ def check_fleet(report: Any, limits: Any = None, *, dt_s: float = 0.02, voxel_ma
 
 def standing(drone_id: Any, pad: Sequence[int], voxel_map: Any) -> Any:
     """The schedule of a drone that stays on its pad (on the floor) the whole time."""
-    from uavplan.fleet.timed import TimedRoute, TimedWaypoint
+    from uavplan.fleet.spacetime.schedule import TimedRoute, TimedWaypoint
 
     x, y, _z = voxel_map.center((*pad, 0))
     voxel = (int(pad[0]), int(pad[1]), 0)
@@ -146,7 +148,7 @@ def standing(drone_id: Any, pad: Sequence[int], voxel_map: Any) -> Any:
 
 def check_schedules(schedules: dict, limits: Any, voxel_map: Any = None, pads: dict | None = None,
                     dt_s: float = 0.02) -> FleetCheck:
-    """:func:`check_fleet` on drone id -> :class:`~uavplan.fleet.timed.TimedRoute` directly."""
+    """:func:`check_fleet` on drone id -> :class:`~uavplan.fleet.spacetime.schedule.TimedRoute` directly."""
     if not dt_s > 0:
         raise ValueError(f"dt_s must be positive, got {dt_s!r}")
     problems = []

@@ -25,11 +25,11 @@ from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 from uavplan.fleet.check import check_fleet
-from uavplan.fleet.strategies import STRATEGIES, plan_fleet_timed
+from uavplan.fleet.planner import STRATEGIES, plan_fleet
 
 
 def compare(scenarios: Iterable[Any], strategies: Sequence[str] = STRATEGIES, limits: Any = "tello", *,
-            time_limit_s: float = 10.0, budget_s: float | None = None,
+            time_limit_s: float = 10.0, try_orders: int = 10, budget_s: float | None = None,
             progress: Callable[[dict], None] | None = None) -> list[dict]:
     """One row per scenario and strategy.
 
@@ -41,6 +41,8 @@ def compare(scenarios: Iterable[Any], strategies: Sequence[str] = STRATEGIES, li
     limits : FlightLimits or preset name
     time_limit_s : float
         CBS's limit (and the prioritized strategy's order search) per scenario [s].
+    try_orders : int
+        Other planning orders each strategy may try when some drones fail (default 10).
     budget_s : float, optional
         Stop starting new scenarios after this much wall time [s].
     progress : callable, optional
@@ -61,7 +63,8 @@ def compare(scenarios: Iterable[Any], strategies: Sequence[str] = STRATEGIES, li
             break
         shape = "x".join(map(str, sc.voxel_map.shape))
         for strategy in strategies:
-            r = plan_fleet_timed(sc.voxel_map, sc.drones, limits, strategy=strategy, time_limit_s=time_limit_s)
+            r = plan_fleet(sc.voxel_map, sc.drones, limits, strategy=strategy, time_limit_s=time_limit_s,
+                           try_orders=try_orders)
             checked = check_fleet(r).ok
             row = {"scenario": sc.name, "room": shape, "density": getattr(sc, "density", None),
                    "seed": getattr(sc, "seed", None), "drones": len(sc.drones), "strategy": strategy,

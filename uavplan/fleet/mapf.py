@@ -1,4 +1,4 @@
-"""Published 2D multi-agent path finding instances, as :class:`~uavplan.fleet.spacetime.GridProblem`.
+"""Published 2D multi-agent path finding instances, as :class:`~uavplan.fleet.spacetime.model.GridProblem`.
 
 Two sources (the shared ``benchmarks`` folder, see its README):
 
@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from uavplan.errors import InvalidInputError, MapFormatError
-from uavplan.fleet.spacetime import GridProblem
+from uavplan.fleet.spacetime.model import GridProblem
 from uavplan.world.movingai import load_map, load_scen
 
 

@@ -2,7 +2,7 @@
 
 The thesis plans drone by drone and makes each earlier route a permanent obstacle. Here
 the drones are still planned one after the other, but each with space-time A*
-(:func:`~uavplan.fleet.spacetime_astar.spacetime_astar`) against a reservation table of
+(:func:`~uavplan.fleet.spacetime.search.spacetime_astar`) against a reservation table of
 the earlier *timed* paths: a later drone may use the same air as an earlier one, at
 another time. A drone that gets no path stays on its start pad (and is reserved there for
 ever). When the given order leaves drones without a path, other orders are tried, a
@@ -16,7 +16,7 @@ on a later agent's way can block it whatever the later one does.
 Examples
 --------
 >>> import numpy as np
->>> from uavplan.fleet.spacetime import GridProblem
+>>> from uavplan.fleet.spacetime.model import GridProblem
 >>> blocked = np.ones((5, 2), bool); blocked[:, 0] = False; blocked[2, 1] = False
 >>> p = GridProblem(blocked, [(1, 0), (0, 0)], [(3, 0), (4, 0)])   # libMultiRobotPlanning simple1b
 >>> first = prioritized(p, try_orders=0)
@@ -36,10 +36,10 @@ from typing import Any
 import numpy as np
 
 from uavplan.errors import InvalidInputError
-from uavplan.fleet.conflicts import ReservationTable
 from uavplan.fleet.order import candidate_orders
-from uavplan.fleet.spacetime import FleetSolution
-from uavplan.fleet.spacetime_astar import MAX_EXPANSIONS, spacetime_astar
+from uavplan.fleet.spacetime.conflicts import ReservationTable
+from uavplan.fleet.spacetime.model import FleetSolution
+from uavplan.fleet.spacetime.search import MAX_EXPANSIONS, spacetime_astar
 
 #: reasons of a failed search that another order might cure
 ORDER_DEPENDENT = ("blocked", "limit")

@@ -54,7 +54,7 @@ class DronePlan:
     moves : int
         Voxel steps of the route (``len(route) - 1``).
     predicted_time_s : float
-        The time of its SDK mission (:func:`uavplan.fleet.timing.predicted_time_s`) [s].
+        The time of its SDK mission (:func:`uavplan.fleet.flight_time.predicted_time_s`) [s].
     connectivity : int
         Moves used by the cruise search.
     n_expanded : int
@@ -158,6 +158,22 @@ class PlanReport:
         Wall-clock time of the planning [s] (measured, for information).
     voxel_map : VoxelMap or None
         The room the routes were planned in.
+    strategy : str
+        ``"sequential"`` (the thesis's method: routes without time, flown at once), or a
+        time-aware one, ``"prioritized"`` or ``"cbs"``, whose separation depends on the drones
+        keeping their schedules.
+    schedules : dict
+        drone id -> :class:`~uavplan.fleet.spacetime.TimedRoute` of every planned drone under the
+        step-timing model: for the time-aware strategies the schedule the drones must keep; for
+        ``"sequential"`` the times of a flight without waiting (for comparison only).
+    optimal : bool
+        The sum of arrival times is proved least on the discretised model (CBS only).
+    message : str
+        What the strategy did (for CBS: whether a limit stopped it, and what it returned).
+    stats : dict
+        Counters of the search (nodes, states expanded, orders tried, lower bound ...).
+    tick_s : float or None
+        Seconds per tick of the step-timing model of ``schedules``.
     """
 
     results: dict
@@ -169,6 +185,27 @@ class PlanReport:
     comparison: ConnectivityComparison | None = None
     planning_time_s: float = 0.0
     voxel_map: Any = field(default=None, repr=False)
+    strategy: str = "sequential"
+    schedules: dict = field(default_factory=dict)
+    optimal: bool = False
+    message: str = ""
+    stats: dict = field(default_factory=dict)
+    tick_s: float | None = None
+
+    @property
+    def time_aware(self) -> bool:
+        """True when the routes are separated only if the drones keep their schedules."""
+        return self.strategy != "sequential"
+
+    @property
+    def sum_of_costs_s(self) -> float:
+        """Sum of the planned drones' arrival times under the step-timing model [s]."""
+        return round(sum(s.arrival_s for s in self.schedules.values()), 9)
+
+    @property
+    def makespan_s(self) -> float:
+        """Latest arrival under the step-timing model [s]."""
+        return max((s.arrival_s for s in self.schedules.values()), default=0.0)
 
     def __getitem__(self, drone_id: Any) -> DronePlan | DroneFailure:
         return self.results[drone_id]

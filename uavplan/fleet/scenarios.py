@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uavplan.constraints import FlightLimits, get_limits
+from uavplan.constraints import FlightLimits, resolve_limits
 from uavplan.errors import InvalidInputError
 from uavplan.world.rooms import DroneTask
 from uavplan.world.voxel_map import VoxelMap
@@ -67,7 +67,7 @@ def random_scenario(shape: Sequence[int], density: float, n_drones: int, rng: np
     if not 0.0 <= density <= 1.0:
         raise InvalidInputError(f"density must be between 0 and 1, got {density}")
     shape = tuple(int(n) for n in shape)
-    band = get_limits(limits).layers(voxel_size, shape[2])
+    band = resolve_limits(limits).layers(voxel_size, shape[2])
     blocked = rng.random(shape) < density
     blocked[:, :, 0] = False
     pad_ok = ~blocked[:, :, : band.takeoff_layer + 1].any(axis=2)

@@ -1,25 +1,26 @@
-"""From planned routes to flown missions (Reibán 2021, section VIII, Table III, Fig. 53).
+"""From planned routes to SDK command lists (Reibán 2021, section VIII, Table III): pure, no sockets.
 
-* :func:`to_mission` translates one :class:`~uavplan.fleet.DronePlan` into a
-  :class:`Mission` of range-checked SDK commands, in the thesis's style or a compact one;
-* :class:`TimingModel` predicts each command's duration with the emulator's own envelope;
-* :func:`replay` follows a command list geometrically (the translator's check);
-* :mod:`uavplan.mission.executor` flies a mission with a per-drone state machine, and
-  :mod:`uavplan.mission.fleet_run` a fleet of them; :mod:`uavplan.mission.cli` is ``uavplan fly``.
+Public names:
+
+* :func:`missions_for`: the missions of every planned drone of a plan report (the one way the
+  command line, the widgets, the experiments and the notebooks build them);
+* :func:`to_mission`: one route as a :class:`Mission` of range-checked SDK commands, in the
+  thesis's style (turn, then ``forward``) or a compact one (keep the heading); :data:`STYLES`;
+* :func:`to_timed_mission`, :func:`timed_missions`, :class:`TimedMission`: a time-aware
+  schedule as commands with the times they may start;
+* :func:`route_time_s`: the predicted flight time of a route [s];
+* :class:`Geofence`: the room's box; :class:`MissionStep`, :class:`MissionError`.
+
+Flying them is :mod:`uavplan.flight`; the timing model is :mod:`uavplan.sdk.timing`.
 """
 
-from uavplan.mission.events import EventLog, read_events
-from uavplan.mission.executor import TRANSITIONS, DroneResult, DroneState, RecoveryPolicy
-from uavplan.mission.fleet_run import FleetResult, emulated_fleet, fly_fleet
 from uavplan.mission.geofence import Geofence
 from uavplan.mission.mission import Mission, MissionError, MissionStep
-from uavplan.mission.plan_input import FlightPlan
-from uavplan.mission.replay import Replay, ReplayState, replay
-from uavplan.mission.timing import DEFAULT_TIMING, TimingModel
+from uavplan.mission.missions import missions_for
+from uavplan.mission.scheduled import TimedMission, TimedStep, timed_missions, to_timed_mission
 from uavplan.mission.translate import STYLES, route_time_s, to_mission
 
 __all__ = [
-    "DEFAULT_TIMING", "STYLES", "TRANSITIONS", "DroneResult", "DroneState", "EventLog", "FleetResult", "FlightPlan",
-    "Geofence", "Mission", "MissionError", "MissionStep", "RecoveryPolicy", "Replay", "ReplayState", "TimingModel",
-    "emulated_fleet", "fly_fleet", "read_events", "replay", "route_time_s", "to_mission",
+    "STYLES", "Geofence", "Mission", "MissionError", "MissionStep", "TimedMission", "TimedStep", "missions_for",
+    "route_time_s", "timed_missions", "to_mission", "to_timed_mission",
 ]

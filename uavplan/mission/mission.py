@@ -2,7 +2,7 @@
 
 Reibán 2021, section VIII, Table III: each drone has its own translator from route to
 command list. A :class:`Mission` is the translator's output (:func:`uavplan.mission.to_mission`)
-and the executor's input (:mod:`uavplan.mission.executor`). Every step carries what the
+and the executor's input (:mod:`uavplan.flight.executor`). Every step carries what the
 translator expected of it (where the drone starts and ends, its heading, how long it
 takes), so that the executor can judge a missing reply against the state stream.
 
@@ -23,7 +23,7 @@ from functools import cached_property
 from typing import Any
 
 from uavplan.errors import InvalidInputError
-from uavplan.tello.protocol.commands import Command, CommandKind, parse_command
+from uavplan.sdk.commands import Command, CommandKind, parse_command
 
 Point = tuple[float, float, float]
 
@@ -64,7 +64,7 @@ class MissionStep:
     segment : int or None
         The route segment it flies (0 = the climb from the pad), ``None`` for set-up steps.
     expected_s : float
-        Expected time from sending it to its reply [s] (:mod:`uavplan.mission.timing`).
+        Expected time from sending it to its reply [s] (:mod:`uavplan.sdk.timing`).
     start_m, end_m : (x, y, z)
         Nominal position before and after [m, room frame].
     yaw_start_deg, yaw_end_deg : float
@@ -88,7 +88,7 @@ class MissionStep:
 
     @cached_property
     def parsed(self) -> Command:
-        """The checked :class:`~uavplan.tello.protocol.Command`."""
+        """The checked :class:`~uavplan.sdk.Command`."""
         return parse_command(self.command)
 
     @property

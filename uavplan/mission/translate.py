@@ -51,14 +51,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from uavplan.constraints import FlightLimits, get_limits
+from uavplan.constraints import FlightLimits, resolve_limits
 from uavplan.errors import InvalidInputError
+from uavplan.geometry import corners, segment_text
 from uavplan.mission.geofence import Geofence
-from uavplan.mission.geometry import corners, segment_text
 from uavplan.mission.mission import Mission, MissionError, MissionStep
-from uavplan.mission.timing import DEFAULT_TIMING, TimingModel
-from uavplan.tello.errors import CommandError
-from uavplan.tello.protocol.commands import COMMANDS, build
+from uavplan.sdk.commands import COMMANDS, build
+from uavplan.sdk.errors import CommandError
+from uavplan.sdk.timing import DEFAULT_TIMING, TimingModel
 
 STYLES = ("thesis", "compact")
 #: the SDK's longest and shortest straight move [cm] (its grammar, SDK 2.0 guide)
@@ -270,7 +270,7 @@ def to_mission(plan: Any, limits: FlightLimits | str = "tello", style: str = "th
         The route cannot be flown as SDK commands; the message names the drone and the
         segment (see the module notes).
     """
-    limits = get_limits(limits)
+    limits = resolve_limits(limits)
     if style not in STYLES:
         raise InvalidInputError(f"unknown mission style {style!r}; choose one of {', '.join(STYLES)}")
     timing = timing or DEFAULT_TIMING
@@ -312,7 +312,7 @@ def route_time_s(waypoints_m: Sequence[Sequence[float]], limits: FlightLimits | 
                  takeoff_height_m: float | None = None, timing: TimingModel | None = None) -> float:
     """Predicted flight time of a route [s]: its mission's, from ``command`` to the reply of ``land``.
 
-    For the planner's report (a drop-in for ``uavplan.fleet.timing.predicted_time_s``).
+    For the planner's report (a drop-in for ``uavplan.fleet.flight_time.predicted_time_s``).
 
     >>> round(route_time_s([(0, 0, 0), (0, 0, 1.25), (2.5, 0, 1.25), (2.5, 0, 0)], "tello",
     ...                    landing_height_m=0.75), 1)

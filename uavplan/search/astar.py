@@ -38,7 +38,7 @@ def astar(
     Examples
     --------
     >>> import numpy as np
-    >>> from uavplan.search.grid import GridGraph
+    >>> from uavplan.world.grid_graph import GridGraph
     >>> grid = GridGraph(np.zeros((3, 3), bool), connectivity=4)
     >>> astar(grid, (0, 0), (2, 2), "manhattan").cost
     4.0

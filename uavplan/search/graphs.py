@@ -3,7 +3,7 @@
 The reference searches accept any of
 
 * an object with a ``neighbours(node)`` method yielding ``(neighbour, weight)`` pairs
-  (for example :class:`uavplan.search.grid.GridGraph`),
+  (for example :class:`uavplan.world.grid_graph.GridGraph`),
 * a plain function ``node -> iterable of (neighbour, weight)``,
 * a :class:`networkx.Graph` (weights from an edge attribute, default ``"weight"``).
 

@@ -7,9 +7,9 @@
 * :mod:`~uavplan.telemetry.reference`: the planned trajectory in time;
 * :mod:`~uavplan.telemetry.analysis`: alignment, RMSE per axis (eq. 11), flight times, lengths;
 * :mod:`~uavplan.telemetry.simulate`: a state stream flown offline by the emulator's drone model;
-* :mod:`~uavplan.telemetry.experiments`: the thesis's rooms flown on the emulator, recorded, analysed;
+* :mod:`~uavplan.experiments`: the thesis's rooms flown on the emulator, recorded, analysed;
 * :mod:`~uavplan.telemetry.thesis_results`: Tables IV–IX as the thesis's text gives them;
-* :mod:`~uavplan.telemetry.cli`: ``uavplan analyze``.
+* :mod:`~uavplan.cli.analyze`: ``uavplan analyze``.
 
 Nothing here imports pandas at import time; the functions that need it import it.
 """

@@ -361,7 +361,7 @@ def predicted_times_from_meta(meta: Mapping) -> dict[str, float]:
     reply before it is expected (:class:`uavplan.mission.TimingModel`'s schedule, at the
     recording's time scale: the client's wall-clock gap floor stretches an emulated run).
     """
-    from uavplan.mission.timing import DEFAULT_TIMING
+    from uavplan.sdk.timing import DEFAULT_TIMING
 
     timing = DEFAULT_TIMING.at_time_scale(float(meta.get("time_scale", 1.0)))
     out = {}
@@ -376,7 +376,7 @@ def predicted_times_from_meta(meta: Mapping) -> dict[str, float]:
 def references_from_meta(meta: Mapping) -> dict[str, Reference]:
     """drone id -> Reference from the flight's ``mission`` metadata.
 
-    Expected form (written by :func:`uavplan.telemetry.experiments.fly_fleet`)::
+    Expected form (written by :func:`uavplan.experiments.fly_fleet`)::
 
         "mission": {"style": "thesis", "drones": {"1": {"commands": [...], "start_m": [x, y, z],
                     "heading_deg": 0.0, "waypoints_m": [[x, y, z], ...],

@@ -8,7 +8,7 @@ them into the odometry it plotted and saved (Fig. 54–55, 69–71). Here:
 Method
 ------
 * **Velocity frame.** With the real drone's sign convention (``vgx`` is negative when
-  flying forward, see :mod:`uavplan.tello.protocol.state`) the horizontal velocity is
+  flying forward, see :mod:`uavplan.sdk.state`) the horizontal velocity is
   ``forward = -10 vgx``, ``left = 10 vgy`` [cm/s]. By default (``velocity_frame="takeoff"``)
   these are read in the frame fixed at take-off, as the emulator writes them; with
   ``"body"`` they are read in the body frame and first turned by the reported ``yaw``
@@ -65,7 +65,7 @@ from typing import Any
 import numpy as np
 
 from uavplan.errors import InvalidInputError
-from uavplan.tello.kinematics import body_to_frame
+from uavplan.sdk.kinematics import body_to_frame
 
 VELOCITY_FRAMES = ("takeoff", "body")
 TOF_GROUND, TOF_INVALID = 10, 6553

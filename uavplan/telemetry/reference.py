@@ -6,7 +6,7 @@ its timing model give the time: a :class:`Reference` is the nominal motion of th
 mission's SDK commands (take-off, climb, turns, moves with their speed profiles,
 descent, landing) as the drone model of :mod:`uavplan.tello` flies them with drift off
 (:func:`~uavplan.telemetry.simulate.simulate_flight`), which is the same model as
-:class:`uavplan.mission.TimingModel` (same :class:`~uavplan.tello.envelope.FlightEnvelope`,
+:class:`uavplan.mission.TimingModel` (same :class:`~uavplan.sdk.envelope.FlightEnvelope`,
 a fixed reply latency and command gap). Two ways to place it in time:
 
 * ``send_times`` known (the executor's log of when each command left): every command
@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from uavplan.errors import InvalidInputError
-from uavplan.mission.geometry import corners
+from uavplan.geometry import corners
 from uavplan.telemetry.simulate import SimulatedFlight, simulate_flight
 
 #: height above the pad that marks the take-off [m]: high enough for tof (1 cm steps; h has 10 cm steps)
@@ -85,7 +85,7 @@ class Reference:
         if commands and commands[0] == "command":
             commands = commands[1:]
         if timing is None:
-            from uavplan.mission.timing import DEFAULT_TIMING as timing
+            from uavplan.sdk.timing import DEFAULT_TIMING as timing
         envelope, latency, gap = timing.envelope, timing.latency_s, timing.command_gap_s
         if send_times is not None:  # the recorded times say when the drone was free: no modelled latency
             latency, gap = 0.0, 0.0

@@ -97,9 +97,9 @@ GARBLED_COLUMNS = ("drone", "host", "t", "monotonic", "wall", "error", "raw")
 
 
 def state_fields(state: Any) -> dict[str, int | float | None]:
-    """The SDK columns of one parsed state (a :class:`~uavplan.tello.protocol.TelloState`).
+    """The SDK columns of one parsed state (a :class:`~uavplan.sdk.TelloState`).
 
-    >>> from uavplan.tello.protocol import parse_state
+    >>> from uavplan.sdk import parse_state
     >>> s = parse_state("mid:-2;x:-200;y:-200;z:-200;mpry:0,0,1;pitch:0;roll:0;yaw:5;vgx:-5;vgy:0;vgz:0;"
     ...                 "templ:60;temph:63;tof:80;h:80;bat:87;baro:1.00;time:3;agx:0.00;agy:0.00;agz:-1000.00;")
     >>> f = state_fields(s)

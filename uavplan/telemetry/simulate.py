@@ -24,9 +24,9 @@ from typing import Any
 import numpy as np
 
 from uavplan.errors import InvalidInputError
+from uavplan.sdk.envelope import FlightEnvelope
+from uavplan.sdk.state import format_state
 from uavplan.tello.emulator import TRUTH_COLUMNS, Drift, EmulatedDrone, FaultConfig, FaultInjector, Sensors
-from uavplan.tello.envelope import FlightEnvelope
-from uavplan.tello.protocol.state import format_state
 from uavplan.tello.state_receiver import StateRecord
 
 #: sensors without noise, for exact streams
@@ -50,7 +50,7 @@ class SimulatedFlight:
     replies : list of (command, t, text)
         Every reply and when it was due [emulated s].
     segments : list of Segment
-        The nominal motion, piece by piece in time order (:mod:`uavplan.tello.kinematics`).
+        The nominal motion, piece by piece in time order (:mod:`uavplan.sdk.kinematics`).
     drone : EmulatedDrone
         The drone that flew (for its frame: :meth:`~EmulatedDrone.room_pose`).
     """

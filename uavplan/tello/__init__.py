@@ -4,7 +4,7 @@ Reibán (2021), section VIII: SDK text commands over UDP to port 8889 of each dr
 answered when the action is done, and a state string from every drone to port 8890,
 sorted by sender IP.
 
-* :mod:`~uavplan.tello.protocol`: command grammar and ranges, replies, state string;
+* :mod:`~uavplan.sdk`: command grammar and ranges, replies, state string;
 * :class:`Tello`, :class:`Swarm`, :class:`StateReceiver`: the client side;
 * :class:`~uavplan.tello.emulator.Emulator`: emulated drones on 127.0.0.11, .12, …;
 * :func:`emulated_swarm`: both at once on free ports; :func:`close_all` closes whatever
@@ -14,9 +14,9 @@ Nothing here sends to an address outside 127.0.0.0/8 unless a client is opened w
 ``allow_network=True`` for real drones.
 """
 
+from uavplan.sdk.envelope import FlightEnvelope
 from uavplan.tello.client import Tello, TimeoutPolicy
 from uavplan.tello.emulator import Drift, Emulator, FaultConfig
-from uavplan.tello.envelope import FlightEnvelope
 from uavplan.tello.errors import (
     AddressNotAllowedError,
     ClientClosedError,

@@ -11,7 +11,7 @@ command in flight at a time. What it does differently from djitellopy, on purpos
   so the client matches a reply to the command in flight only if it fits (a read expects
   a value of its type, any other command ``ok`` or an error), arrives before the
   timeout, and, for ``ok`` to a motion, no sooner than the action can take
-  (:meth:`FlightEnvelope.min_duration <uavplan.tello.envelope.FlightEnvelope.min_duration>`).
+  (:meth:`FlightEnvelope.min_duration <uavplan.sdk.envelope.FlightEnvelope.min_duration>`).
   After a timeout, the next command waits up to ``late_window`` (emulated s) for the late
   reply to come in and be dropped, so that it is not taken for the next command's reply;
   a reply later than timeout + ``late_window`` that looks exactly like the next
@@ -46,13 +46,13 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from uavplan.errors import InvalidInputError
+from uavplan.sdk.commands import Command, build, parse_command
+from uavplan.sdk.envelope import FlightEnvelope
+from uavplan.sdk.replies import Reply, ReplyKind, parse_reply
 from uavplan.tello import registry
 from uavplan.tello.addresses import COMMAND_PORT, LOOPBACK_CLIENT, STATE_PORT, check_destination, is_loopback
-from uavplan.tello.envelope import FlightEnvelope
 from uavplan.tello.errors import ClientClosedError, TelloCommandError
 from uavplan.tello.outcome import CommandOutcome, DroppedReply, Status
-from uavplan.tello.protocol.commands import Command, build, parse_command
-from uavplan.tello.protocol.replies import Reply, ReplyKind, parse_reply
 from uavplan.tello.state_receiver import StateReceiver, StateRecord
 from uavplan.tello.timebase import Timebase
 from uavplan.tello.udp import SelectLoop, bind_udp, drain

@@ -12,8 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import Enum
 
+from uavplan.sdk.replies import Reply
 from uavplan.tello.errors import TelloCommandError
-from uavplan.tello.protocol.replies import Reply
 
 
 class Status(Enum):

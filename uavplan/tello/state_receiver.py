@@ -31,10 +31,10 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 from uavplan.errors import InvalidInputError
+from uavplan.sdk.replies import decode_text
+from uavplan.sdk.state import StateParseError, TelloState, parse_state
 from uavplan.tello import registry
 from uavplan.tello.addresses import LOOPBACK_CLIENT, STATE_PORT, check_destination
-from uavplan.tello.protocol.replies import decode_text
-from uavplan.tello.protocol.state import StateParseError, TelloState, parse_state
 from uavplan.tello.timebase import Timebase
 from uavplan.tello.udp import SelectLoop, bind_udp, drain
 

@@ -414,20 +414,15 @@ class FlightControl:
     # -- flying the plan ------------------------------------------------------------------------------
     def missions(self, report: Any, style: str = "thesis") -> dict:
         """drone id -> Mission for every planned drone of ``report`` that is connected."""
-        from uavplan.mission import DEFAULT_TIMING, to_mission
-        from uavplan.mission.geofence import Geofence
-        from uavplan.tello.envelope import FlightEnvelope
+        from uavplan.mission import missions_for
 
-        takeoff_m = FlightEnvelope().takeoff_height / 100.0
-        timing = DEFAULT_TIMING.at_time_scale(self.time_scale) if self.mode == "emulator" else DEFAULT_TIMING
-        fence = Geofence.from_voxel_map(report.voxel_map) if report.voxel_map is not None else None
-        return {k: to_mission(p, report.limits, style, geofence=fence, takeoff_height_m=takeoff_m, timing=timing)
-                for k, p in report.plans.items() if k in self.clients}
+        return missions_for(report, style, time_scale=self.time_scale if self.mode == "emulator" else 1.0,
+                            drones=list(self.clients))
 
     def fly(self, report: Any, style: str = "thesis", mode: str = "parallel",
             on_event: Callable[[Any], None] | None = None) -> Any:
         """Fly every planned drone's route (blocks until they have landed); the FleetResult."""
-        from uavplan.mission.fleet_run import fly_fleet
+        from uavplan.flight.fleet import fly_fleet
 
         self._require("fly")
         missions = self.missions(report, style)

@@ -157,7 +157,7 @@ class FlightPanel(WidgetMixin):
 
     def drone_hosts(self) -> dict:
         """drone id -> address to connect to, in the setup's order."""
-        from uavplan.mission.fleet_run import emulator_hosts
+        from uavplan.flight.fleet import emulator_hosts
         from uavplan.tello.addresses import is_loopback
 
         if self.setup is not None:

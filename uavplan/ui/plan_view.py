@@ -97,10 +97,10 @@ class PlanView(WidgetMixin):
 
     def limits(self):
         """The chosen :class:`~uavplan.constraints.FlightLimits`."""
-        from uavplan.constraints import get_limits
+        from uavplan.constraints import resolve_limits
 
         value = self.limits_input.value
-        base = self._custom_limits if value == "custom" else get_limits(value)
+        base = self._custom_limits if value == "custom" else resolve_limits(value)
         return base.with_connectivity(int(self.connectivity_input.value))
 
     def plan(self):

@@ -24,7 +24,7 @@ def plot_separation(schedules: dict, pairs: Sequence[tuple], separation_m: float
     Parameters
     ----------
     schedules : dict
-        drone id -> :class:`~uavplan.fleet.timed.TimedRoute` (a report's ``schedules``).
+        drone id -> :class:`~uavplan.fleet.spacetime.schedule.TimedRoute` (a report's ``schedules``).
     pairs : sequence of (id, id)
     separation_m : float
         The dashed line [m].

@@ -1,6 +1,6 @@
 """The per-drone state machine drawn from the executor's own transition table (Reibán 2021, Fig. 53).
 
-:func:`state_graph` turns :data:`uavplan.mission.executor.TRANSITIONS` into a networkx
+:func:`state_graph` turns :data:`uavplan.flight.executor.TRANSITIONS` into a networkx
 graph, and :func:`plot_state_machine` draws it: one arrow per pair of states, numbered,
 with the triggers of every number listed beside the diagram. Nothing here knows the
 states or the triggers: change the table, and the figure changes with it. A drone's
@@ -25,7 +25,7 @@ def state_graph(transitions: Sequence | None = None):
     import networkx as nx
 
     if transitions is None:
-        from uavplan.mission.executor import TRANSITIONS as transitions
+        from uavplan.flight.executor import TRANSITIONS as transitions
     g = nx.MultiDiGraph()
     for t in transitions:
         g.add_edge(str(t.source), str(t.target), trigger=t.trigger)

@@ -75,7 +75,7 @@ def voxel_faces(blocked: np.ndarray, voxel_size: float = 1.0, origin=(0.0, 0.0, 
 
 def route_lines(routes: Any, voxel_map: Any) -> dict:
     """id -> ``(n, 3)`` points [m] for the accepted kinds of ``routes`` (see the module notes)."""
-    from uavplan.fleet.waypoints import route_points
+    from uavplan.route.waypoints import route_points
 
     if routes is None:
         return {}
@@ -183,7 +183,7 @@ def plot_voxel_room(voxel_map: Any, routes: Any = None, *, ax=None, pads=None, p
 
 def neighbour_voxels(connectivity: int, centre=(1, 1, 1)) -> list[tuple[int, int, int]]:
     """The neighbours of ``centre`` for 6, 18 or 26 moves (Fig. 41), in the searches' order."""
-    from uavplan.search.grid import neighbour_offsets
+    from uavplan.world.grid_graph import neighbour_offsets
 
     return [tuple(c + o for c, o in zip(centre, off)) for off in neighbour_offsets(3, connectivity)]
 

@@ -1,5 +1,6 @@
 """Maps of the world: 2D occupancy grids, polygon rooms, 3D voxel rooms, and file loaders."""
 
+from uavplan.world.grid_graph import GridGraph, neighbour_offsets
 from uavplan.world.movingai import Scenario, load_map, load_scen
 from uavplan.world.movingai3d import VoxelScenario, load_3dmap, load_3dscen
 from uavplan.world.occupancy_grid import OccupancyGrid
@@ -8,6 +9,6 @@ from uavplan.world.rooms import DroneTask, Room
 from uavplan.world.voxel_map import VoxelMap
 
 __all__ = [
-    "DroneTask", "OccupancyGrid", "PolygonError", "PolygonMap", "Room", "Scenario", "VoxelMap",
-    "VoxelScenario", "load_3dmap", "load_3dscen", "load_map", "load_scen",
+    "DroneTask", "GridGraph", "OccupancyGrid", "PolygonError", "PolygonMap", "Room", "Scenario", "VoxelMap",
+    "VoxelScenario", "load_3dmap", "load_3dscen", "load_map", "load_scen", "neighbour_offsets",
 ]

@@ -56,7 +56,7 @@ class OccupancyGrid:
 
     def graph(self, connectivity: int = 4):
         """This grid as a :class:`uavplan.search.GridGraph` (4- or 8-connected)."""
-        from uavplan.search.grid import GridGraph
+        from uavplan.world.grid_graph import GridGraph
 
         return GridGraph(self.blocked, connectivity)
 

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from uavplan.errors import InvalidInputError
+from uavplan.sdk.kinematics import Pose
 from uavplan.tello.emulator.spec import parse_options
-from uavplan.tello.kinematics import Pose
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ Behaviour of the real drone (SDK 2.0 guide, real-drone reports; Reibán 2021, se
 * the battery drains (100 % lasts about 13 min of flight), the height never goes below the
   floor and ``down`` stops at the lowest hover height.
 
-Sign conventions of the state are those of :mod:`uavplan.tello.protocol.state`; pitch is
+Sign conventions of the state are those of :mod:`uavplan.sdk.state`; pitch is
 negative (nose down) when accelerating forward, roll positive when accelerating right.
 """
 
@@ -31,11 +31,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uavplan.tello.emulator.drift import Drift, TruePose, rotate_cw
-from uavplan.tello.emulator.faults import FaultInjector
-from uavplan.tello.envelope import FlightEnvelope
-from uavplan.tello.errors import CommandError
-from uavplan.tello.kinematics import (
+from uavplan.sdk.commands import MOVES, Command, CommandKind, parse_command
+from uavplan.sdk.envelope import FlightEnvelope
+from uavplan.sdk.errors import CommandError
+from uavplan.sdk.kinematics import (
     G_CM_S2,
     Motion,
     Pose,
@@ -47,8 +46,9 @@ from uavplan.tello.kinematics import (
     line,
     turn,
 )
-from uavplan.tello.protocol.commands import MOVES, Command, CommandKind, parse_command
-from uavplan.tello.protocol.state import TelloState, sdk_velocity
+from uavplan.sdk.state import TelloState, sdk_velocity
+from uavplan.tello.emulator.drift import Drift, TruePose, rotate_cw
+from uavplan.tello.emulator.faults import FaultInjector
 
 _BODY_MOVES = {"forward": (1, 0, 0), "back": (-1, 0, 0), "left": (0, 1, 0), "right": (0, -1, 0),
                "up": (0, 0, 1), "down": (0, 0, -1)}

@@ -34,6 +34,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uavplan.errors import InvalidInputError
+from uavplan.sdk.envelope import FlightEnvelope
+from uavplan.sdk.replies import decode_text
+from uavplan.sdk.state import format_state
 from uavplan.tello import registry
 from uavplan.tello.addresses import (
     COMMAND_PORT,
@@ -46,9 +49,6 @@ from uavplan.tello.addresses import (
 from uavplan.tello.emulator.drift import Drift
 from uavplan.tello.emulator.drone import EmulatedDrone, Outgoing, Sensors
 from uavplan.tello.emulator.faults import FaultConfig, FaultInjector
-from uavplan.tello.envelope import FlightEnvelope
-from uavplan.tello.protocol.replies import decode_text
-from uavplan.tello.protocol.state import format_state
 from uavplan.tello.timebase import Clock
 from uavplan.tello.udp import SelectLoop, bind_udp, drain
 

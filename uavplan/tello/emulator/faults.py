@@ -109,7 +109,7 @@ class FaultInjector:
         return True
 
     def garble(self, line: str) -> str:
-        """A corrupted copy of a state line that :func:`~uavplan.tello.protocol.parse_state` rejects.
+        """A corrupted copy of a state line that :func:`~uavplan.sdk.parse_state` rejects.
 
         One of: cut short inside the line; a digit of a value replaced by a letter; a
         ``:`` replaced by ``=``.

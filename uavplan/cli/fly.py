@@ -1,0 +1,255 @@
+"""``uavplan fly plan.json``: fly a plan on the emulator or on real drones (Reibán 2021, section VIII).
+
+::
+
+    uavplan fly plan.json --dry-run                       # the missions, nothing sent
+    uavplan fly plan.json --emulate [--time-scale 10]     # emulated drones on 127.0.0.11, .12, …
+    uavplan fly plan.json --hosts 1=192.168.100.11,2=192.168.100.12 [--style compact]
+
+Drones are matched to hosts **by drone id**, never by position: ``ID=IP[:PORT]`` pairs,
+or plain addresses read with the thesis's convention (Table II: drone ``n`` is
+``192.168.100.(10 + n)``, so the last number minus 10 is the drone id). A drone without a
+route (a planning failure) or whose route cannot be translated is reported and not
+flown; the others fly.
+
+It prints a line per drone as its state changes and a summary table (state, commands
+done, time taken, predicted time). Exit codes: 0 every drone landed on its goal pad,
+2 invalid input (the message names the file, field or host), 3 some drones did not fly
+or did not finish, 130 interrupted (every airborne drone was landed first).
+"""
+
+from __future__ import annotations
+
+import argparse
+import ipaddress
+import json
+import sys
+import threading
+from collections.abc import Callable
+from contextlib import contextmanager
+from typing import Any
+
+from uavplan.errors import InvalidInputError
+from uavplan.flight.events import Event
+from uavplan.flight.executor import RecoveryPolicy
+from uavplan.flight.fleet import MODES, emulated_fleet, emulator_hosts, fly_fleet
+from uavplan.flight.plan_input import FlightPlan
+from uavplan.mission.mission import MissionError
+from uavplan.mission.translate import STYLES, to_mission
+from uavplan.sdk.envelope import FlightEnvelope
+from uavplan.sdk.timing import DEFAULT_TIMING
+from uavplan.tello.addresses import COMMAND_PORT
+
+EXIT_OK, EXIT_INVALID, EXIT_SOME_FAILED, EXIT_INTERRUPTED = 0, 2, 3, 130
+#: Table II of the thesis: drone n at 192.168.100.(10 + n)
+ID_OFFSET = 10
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("plan", metavar="plan.json", help="plan file written by `uavplan plan --out`")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--emulate", action="store_true", help="fly emulated drones on 127.0.0.11, .12, …")
+    where.add_argument("--hosts", metavar="ID=IP,…",
+                       help="real drones: ID=IP[:PORT] pairs, or plain IPs whose last number minus 10 is the "
+                            "drone id (192.168.100.11 is drone 1, thesis Table II)")
+    parser.add_argument("--style", choices=STYLES, default="thesis",
+                        help="thesis: turn and go forward (Table III); compact: keep the heading, no turns")
+    parser.add_argument("--dry-run", action="store_true", help="print the missions (and the hosts); send nothing")
+    parser.add_argument("--json", action="store_true", help="with --dry-run: the missions as JSON")
+    parser.add_argument("--mode", choices=MODES, default="parallel",
+                        help="parallel: each drone at its own pace (the thesis); barrier: step by step together")
+    parser.add_argument("--abort-all", action="store_true", help="land every drone as soon as one fails")
+    parser.add_argument("--drones", metavar="ID,…", help="fly only these drones of the plan")
+    parser.add_argument("--takeoff-height", type=float, default=None, metavar="M",
+                        help="where `takeoff` leaves the drone [m] (default: a Tello's 0.8 m)")
+    parser.add_argument("--heading", type=float, default=0.0, metavar="DEG",
+                        help="the drones' heading on their pads [degrees clockwise, 0 = facing +x]")
+    parser.add_argument("--events", metavar="DIR", help="write each drone's event log to DIR/drone-<id>.jsonl")
+    parser.add_argument("--quiet", action="store_true", help="no live lines, only the summary")
+    emu = parser.add_argument_group("emulator (with --emulate)")
+    emu.add_argument("--time-scale", type=float, default=10.0, help="emulated seconds per wall second (10)")
+    emu.add_argument("--seed", type=int, default=0, help="seed of the emulator's noise, drift and faults")
+    emu.add_argument("--drift", default="", metavar="K=V,…",
+                     help="drift of the true pose, e.g. position=1,heading=0.2 (default none: exact)")
+    emu.add_argument("--faults", default="", metavar="K=V,…", help="fault rates, e.g. reply_loss=0.05,late=0.02")
+
+
+# ------------------------------------------------------------------ hosts
+def _match_id(key: str, ids: list) -> Any:
+    for k in ids:
+        if str(k) == key:
+            return k
+    raise InvalidInputError(f"--hosts: drone id {key!r} is not in the plan (drones: {', '.join(map(str, ids))})")
+
+
+def _address(text: str) -> tuple[str, int]:
+    ip, _, port = text.strip().partition(":")
+    try:
+        ipaddress.IPv4Address(ip)
+    except ValueError:
+        raise InvalidInputError(f"--hosts: {ip!r} is not an IPv4 address") from None
+    if port and not (port.isdigit() and 0 < int(port) < 65536):
+        raise InvalidInputError(f"--hosts: {port!r} in {text!r} is not a UDP port")
+    return ip, int(port) if port else COMMAND_PORT
+
+
+def parse_hosts(text: str, ids: list) -> dict:
+    """``{drone id: (ip, port)}`` from ``--hosts``; every id of ``ids`` must get exactly one address.
+
+    >>> parse_hosts("2=192.168.100.12,192.168.100.11", [1, 2])
+    {2: ('192.168.100.12', 8889), 1: ('192.168.100.11', 8889)}
+    """
+    out: dict = {}
+    for item in filter(None, (p.strip() for p in text.split(","))):
+        key, sep, addr = item.partition("=")
+        if sep:
+            drone = _match_id(key.strip(), ids)
+            ip, port = _address(addr)
+        else:
+            ip, port = _address(item)
+            number = int(ip.split(".")[-1]) - ID_OFFSET
+            matches = [k for k in ids if k == number or str(k) == str(number)]
+            if not matches:
+                raise InvalidInputError(
+                    f"--hosts: {ip} is drone {number} by the thesis's convention (last number minus {ID_OFFSET}), "
+                    f"which is not in the plan (drones: {', '.join(map(str, ids))}); write ID={ip}")
+            drone = matches[0]
+        if drone in out:
+            raise InvalidInputError(f"--hosts: drone {drone} is given two addresses ({out[drone][0]} and {ip})")
+        out[drone] = (ip, port)
+    taken = {}
+    for k, (ip, _) in out.items():
+        if ip in taken:
+            raise InvalidInputError(f"--hosts: {ip} is given to drones {taken[ip]} and {k}")
+        taken[ip] = k
+    missing = [k for k in ids if k not in out]
+    if missing:
+        raise InvalidInputError(f"--hosts: no address for drone(s) {', '.join(map(str, missing))} "
+                                "(or choose the drones to fly with --drones)")
+    return out
+
+
+@contextmanager
+def real_drones(hosts: dict, **_: Any):
+    """Clients for real drones, ``{drone id: Tello}``, through one :class:`~uavplan.tello.Swarm`."""
+    from uavplan.tello.swarm import Swarm
+
+    ids = list(hosts)
+    with Swarm([hosts[k] for k in ids], allow_network=True, time_scale=1.0) as swarm:
+        yield None, {k: swarm[hosts[k][0]] for k in ids}
+
+
+# ------------------------------------------------------------------ running
+def _selected(plan: FlightPlan, text: str | None) -> list:
+    ids = list(plan.drones)
+    if not text:
+        return ids
+    return list(dict.fromkeys(_match_id(k.strip(), ids) for k in text.split(",") if k.strip()))
+
+
+def _printer(missions: dict) -> Callable[[Event], None]:
+    lock = threading.Lock()
+    width = max(len(str(k)) for k in missions)
+
+    def show(event: Event) -> None:
+        if event.kind not in ("transition", "policy", "anomaly"):
+            return
+        m = missions[event.drone]
+        step = "" if event.step is None else f"step {event.step + 1}/{len(m)} {m.steps[event.step].command:<16}"
+        d = event.data
+        what = {"transition": lambda: str(d.get("target")), "policy": lambda: f"policy: {d.get('action')}",
+                "anomaly": lambda: f"anomaly: {d.get('message')}"}[event.kind]()
+        with lock:
+            print(f"[{event.t:7.2f} s] drone {event.drone!s:<{width}}  {what:<12} {step}", flush=True)
+    return show
+
+
+def run(args: argparse.Namespace, client_factory: Callable | None = None) -> int:
+    """Run ``uavplan fly``; ``client_factory(hosts)`` (a context manager yielding ``(None, clients)``)
+    replaces the real-drone clients in tests."""
+    try:
+        plan = FlightPlan.load(args.plan)
+        chosen = _selected(plan, args.drones)
+        envelope = FlightEnvelope()
+        takeoff = args.takeoff_height if args.takeoff_height is not None else envelope.takeoff_height / 100.0
+        timing = DEFAULT_TIMING.at_time_scale(args.time_scale) if args.emulate else DEFAULT_TIMING
+        missions, problems = {}, {}
+        for k in chosen:
+            d = plan.drones[k]
+            if not d.ok:
+                problems[k] = f"no route: {d.reason}: {d.message}"
+                continue
+            try:
+                missions[k] = to_mission(d, plan.limits, args.style, geofence=plan.geofence, takeoff_height_m=takeoff,
+                                         heading_deg=args.heading, timing=timing)
+            except MissionError as exc:
+                problems[k] = f"cannot be flown: {exc}"
+        hosts = parse_hosts(args.hosts, list(missions)) if args.hosts else None
+        if args.emulate:
+            hosts = {k: (ip, COMMAND_PORT) for k, ip in emulator_hosts(list(missions)).items()}
+        if not args.dry_run and not args.emulate and not args.hosts:
+            raise InvalidInputError("choose where to fly: --emulate, --hosts ID=IP,… (real drones), or --dry-run")
+    except InvalidInputError as exc:
+        print(f"uavplan fly: error: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    if args.dry_run:
+        _print_dry_run(plan, missions, problems, hosts, args.json)
+        return EXIT_SOME_FAILED if problems else EXIT_OK
+    for k, text in problems.items():
+        print(f"drone {k}: not flown, {text}")
+    if not missions:
+        print("no drone to fly")
+        return EXIT_SOME_FAILED
+    for note in dict.fromkeys(n for m in missions.values() for n in m.notes):
+        print(f"note: {note}")
+    if args.emulate:
+        from uavplan.tello.emulator import Drift, FaultConfig
+
+        try:
+            drift, faults = Drift.parse(args.drift), FaultConfig.parse(args.faults)
+        except InvalidInputError as exc:
+            print(f"uavplan fly: error: {exc}", file=sys.stderr)
+            return EXIT_INVALID
+        fleet = emulated_fleet(missions, time_scale=args.time_scale, seed=args.seed, drift=drift, faults=faults)
+    else:
+        fleet = (client_factory or real_drones)(hosts)
+    where = "emulator" if args.emulate else "drones"
+    print(f"flying {len(missions)} drone(s) on the {where} ({args.style} style, {args.mode}); Ctrl-C lands them all")
+    try:
+        with fleet as (_, clients):
+            result = fly_fleet(missions, clients, mode=args.mode, abort_all=args.abort_all, policy=RecoveryPolicy(),
+                               log_dir=args.events, on_event=None if args.quiet else _printer(missions),
+                               reraise=False)
+    except InvalidInputError as exc:  # an address refused, a port in use: nothing was flown
+        print(f"uavplan fly: error: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    print(result.table())
+    if args.events:
+        print(f"event logs in {args.events}/drone-<id>.jsonl")
+    if result.interrupted:
+        print("interrupted: every airborne drone was landed")
+        return EXIT_INTERRUPTED
+    if result.error is not None:
+        print(f"uavplan fly: error during the flight: {type(result.error).__name__}: {result.error}", file=sys.stderr)
+        return EXIT_SOME_FAILED
+    return EXIT_OK if result.all_landed and not problems else EXIT_SOME_FAILED
+
+
+def _print_dry_run(plan: FlightPlan, missions: dict, problems: dict, hosts: dict | None, as_json: bool) -> None:
+    if as_json:
+        out = {"plan": plan.source, "missions": [m.to_dict() | {"host": _host(hosts, k)} for k, m in missions.items()],
+               "not_flown": [{"drone_id": k, "reason": v} for k, v in problems.items()]}
+        print(json.dumps(out, indent=1, default=str))
+        return
+    print(f"plan {plan.source}: room {plan.room_name or '(unnamed)'}, limits {plan.limits.name!r}; nothing is sent")
+    for k, m in missions.items():
+        print(f"host {_host(hosts, k)}: " + m.describe())
+    for k, text in problems.items():
+        print(f"drone {k}: not flown, {text}")
+
+
+def _host(hosts: dict | None, k: Any) -> str:
+    if hosts is None or k not in hosts:
+        return "(none)"
+    ip, port = hosts[k]
+    return ip if port == COMMAND_PORT else f"{ip}:{port}"

@@ -1,0 +1,63 @@
+"""``uavplan plan ROOM.json``: routes for every drone of a room file, as a table or JSON.
+
+Exit codes: 0 every drone planned, 3 some drones failed (each failure is listed with its
+reason), 2 invalid input (the message names the file and the field).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from uavplan.constraints import PRESETS, resolve_limits
+from uavplan.errors import InvalidInputError
+from uavplan.fleet import plan_fleet
+from uavplan.fleet.plan_file import plan_to_dict, write_plan
+from uavplan.fleet.report import format_report
+from uavplan.route.plan import ENGINES
+from uavplan.world.rooms import Room, compact_json
+
+EXIT_OK, EXIT_INVALID, EXIT_SOME_FAILED = 0, 2, 3
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("room", metavar="ROOM.json", help="room file (format uavplan.room)")
+    parser.add_argument("--limits", choices=sorted(PRESETS), default="tello",
+                        help="flight limits: the Tello EDU's (default) or the thesis planner's")
+    parser.add_argument("--connectivity", type=int, choices=(6, 18, 26), default=None,
+                        help="moves of the search: 6 (axis steps, default of the limits), 18 or 26 (diagonals)")
+    parser.add_argument("--strategy", choices=("sequential", "prioritized", "cbs"), default="sequential",
+                        help="sequential: the thesis's method (default); prioritized or cbs: plan in space and time")
+    parser.add_argument("--time-limit", type=float, default=10.0, metavar="S",
+                        help="time limit of the cbs search [s] (default 10); then the best plan found")
+    parser.add_argument("--try-orders", type=int, default=0, metavar="N",
+                        help="when some drones fail, try up to N other planning orders (default 0)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the random orders (with --try-orders)")
+    parser.add_argument("--engine", choices=ENGINES, default="kernel", help="compiled kernel or reference A*")
+    parser.add_argument("--out", metavar="plan.json", help="write the plan file (format uavplan.plan, version 1)")
+    parser.add_argument("--json", action="store_true", help="print the plan as JSON instead of the table")
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        room = Room.load(args.room)
+        try:
+            timed = {"time_limit_s": args.time_limit} if args.strategy != "sequential" else {}
+            report = plan_fleet(room.voxel_map, room.drones, resolve_limits(args.limits), strategy=args.strategy,
+                                connectivity=args.connectivity, try_orders=args.try_orders, seed=args.seed,
+                                engine=args.engine, **timed)
+        except InvalidInputError as exc:
+            raise InvalidInputError(f"file {args.room}: {exc}") from None
+    except InvalidInputError as exc:
+        print(f"uavplan plan: error: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    if args.out:
+        write_plan(report, args.out, room_file=args.room)
+    if args.json:
+        print(compact_json(plan_to_dict(report, room_file=args.room)))
+    else:
+        print(format_report(report))
+        if args.out:
+            print(f"plan written to {args.out}")
+    return EXIT_OK if report.all_planned else EXIT_SOME_FAILED
+

@@ -1,0 +1,30 @@
+"""One drone's route in a voxel room under its flight limits (Reibán 2021, section VI-B, Fig. 40-44).
+
+Public names:
+
+* :func:`plan_route`: climb the take-off column, cruise between the minimum and maximum
+  height, land down the goal column; a :class:`VoxelRoute` (``path``, ``cost``, ``found``,
+  ``reason`` code, ``message``, ``n_expanded``);
+* :func:`grid_search`: A* between two cells of an occupancy array, compiled or reference
+  (``engine``), with no flight limits (the thesis's plain 3D A*, Fig. 42);
+* :func:`check_route`, :func:`separation_problems`: independent checks of routes;
+* :func:`route_waypoints`, :func:`polyline_length`, :func:`merge_collinear`: routes in metres;
+* :data:`ENGINES`, and the reason codes :data:`OUTSIDE_ROOM`, :data:`COLUMN_BLOCKED`, :data:`NO_ROUTE`.
+"""
+
+from uavplan.route.check import check_route, separation_problems
+from uavplan.route.plan import (
+    COLUMN_BLOCKED,
+    ENGINES,
+    NO_ROUTE,
+    OUTSIDE_ROOM,
+    VoxelRoute,
+    grid_search,
+    plan_route,
+)
+from uavplan.route.waypoints import merge_collinear, polyline_length, route_points, route_waypoints
+
+__all__ = [
+    "COLUMN_BLOCKED", "ENGINES", "NO_ROUTE", "OUTSIDE_ROOM", "VoxelRoute", "check_route", "grid_search",
+    "merge_collinear", "plan_route", "polyline_length", "route_points", "route_waypoints", "separation_problems",
+]

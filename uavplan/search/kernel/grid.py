@@ -1,0 +1,273 @@
+"""A* and Dijkstra on 2D/3D occupancy arrays, compiled with numba, for large maps.
+
+The same search as the readable :func:`uavplan.search.astar` over a
+:class:`uavplan.search.GridGraph` (Reibán 2021, Algorithm 5, Fig. 37), with the same
+moves, the same no-corner-cutting rule, the same order of trying neighbours and the same
+tie-breaking, so it returns the same route and expands the same cells in the same order
+(``trace=True`` shows it) -- only a hundred to a thousand times faster.
+
+Memory: the map is read in place (no copy); the search state is 9 bytes a cell (float64
+``g``, uint8 parent move), plus 4 for A* on the heap (the cell's place in the open list),
+13 at most, in memory maps that the operating system fills only where the search goes;
+the open list holds 16 or 32 bytes per queued cell. A route across the 89 M voxels of
+the Warframe ``A1`` map fits in memory. See :mod:`uavplan.search.kernel._loop` for the
+open lists (a bucket queue for unit costs, a binary heap otherwise) and the tie-breaking.
+
+Connectivity and step costs [cells]: 4 or 8 in 2D, 6, 18 or 26 in 3D; an axis step costs
+1, a face diagonal sqrt 2, a cube diagonal sqrt 3, and a diagonal is allowed only when
+every cell of its bounding box is free.
+
+Heuristics (``"auto"`` picks the tightest admissible one for the connectivity):
+
+==========  ==============================================================  ==========
+connectivity  ``"auto"``                                                    admissible
+==========  ==============================================================  ==========
+4, 6        manhattan ``d0 + d1 + d2``                                      all four
+8, 26       octile ``d0 + (sqrt2 - 1) d1 + (sqrt3 - sqrt2) d2``             not manhattan
+18          face-diagonal distance (below)                                  not manhattan
+==========  ==============================================================  ==========
+
+(``d0 >= d1 >= d2`` are the sorted absolute coordinate differences.) With 18 moves there
+is no cube diagonal, so the octile distance is admissible but not tight: the exact
+obstacle-free distance is ``(d0 - d1 - d2) + sqrt2 (d1 + d2)`` when ``d0 >= d1 + d2``
+(diagonals pair the long axis with the two short ones), otherwise
+``sqrt2 * floor(s / 2) + (s mod 2)`` with ``s = d0 + d1 + d2`` (every face diagonal covers
+two units of ``s``, and an odd ``s`` needs one axis step, since a face diagonal never
+changes the parity of ``x + y + z``). Being the true distance in the obstacle-free graph,
+of which every map's graph is a subgraph, it is consistent. ``"manhattan"`` on a diagonal
+grid overestimates; it is accepted (as in the reference) but the route may then not be
+the shortest.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+import mmap
+from collections.abc import Sequence
+
+import numpy as np
+
+from uavplan.errors import InvalidInputError
+from uavplan.search.kernel import _loop as _k
+from uavplan.search.result import SearchResult
+from uavplan.world.grid_graph import GridGraph, neighbour_offsets, step_cost
+
+HEURISTIC_CODES = {
+    "zero": _k.H_ZERO,
+    "manhattan": _k.H_MANHATTAN,
+    "euclidean": _k.H_EUCLIDEAN,
+    "octile": _k.H_OCTILE,
+}
+# the reference search's module (its tie margin EPS, if it has one, is followed here)
+_REFERENCE = importlib.import_module("uavplan.search.best_first")
+_LAZY_BYTES = 1 << 20  # state arrays at least this large are memory-mapped
+AUTO = {4: "manhattan", 6: "manhattan", 8: "octile", 18: "face-diagonal", 26: "octile"}
+
+
+def grid_astar(
+    blocked: np.ndarray,
+    start: Sequence[int],
+    goal: Sequence[int],
+    connectivity: int,
+    heuristic: str = "auto",
+    trace: bool = False,
+) -> SearchResult:
+    """Least-cost route between two cells of a 2D or 3D occupancy array (compiled A*).
+
+    Parameters
+    ----------
+    blocked : numpy.ndarray of bool, 2D ``(rows, columns)`` or 3D ``(x, y, z)``
+        True where a cell (voxel) is occupied.
+    start, goal : tuple of int
+        Cells, as indices into ``blocked``.
+    connectivity : int
+        4 or 8 (2D); 6, 18 or 26 (3D).
+    heuristic : {"auto", "manhattan", "euclidean", "octile", "zero"}
+        Estimate of the remaining cost [cells]; see the module docstring. ``"zero"``
+        gives Dijkstra's search.
+    trace : bool
+        Keep the exploration (``expanded``, ``queued``, ``distance``), for small maps
+        and figures. Without it those are empty / ``None`` and only the counts are kept
+        in ``extra``.
+
+    Returns
+    -------
+    SearchResult
+        ``algorithm="grid_astar"``; ``path`` is a list of int tuples from start to goal;
+        ``cost`` in cells; ``extra`` holds ``n_expanded``, ``n_queued`` and the
+        ``heuristic`` used.
+
+    Raises
+    ------
+    CellError
+        ``start`` or ``goal`` is outside the array or blocked (the message names it).
+    InvalidInputError
+        ``blocked`` is not 2D or 3D, or the connectivity or heuristic is unknown.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> blocked = np.zeros((10, 10), bool); blocked[2:8, 5] = True
+    >>> grid_astar(blocked, (0, 0), (9, 9), 4).cost
+    18.0
+    >>> r = grid_astar(np.zeros((3, 3, 3), bool), (0, 0, 0), (2, 2, 2), 26)
+    >>> r.path, round(r.cost, 6)
+    ([(0, 0, 0), (1, 1, 1), (2, 2, 2)], 3.464102)
+    """
+    return _run(blocked, start, goal, connectivity, heuristic, trace, "grid_astar")
+
+
+def grid_dijkstra(
+    blocked: np.ndarray, start: Sequence[int], goal: Sequence[int], connectivity: int, trace: bool = False
+) -> SearchResult:
+    """Dijkstra's search on an occupancy array: :func:`grid_astar` with the zero heuristic.
+
+    Reibán 2021, Algorithm 4. Same parameters and result as :func:`grid_astar`
+    (``algorithm="grid_dijkstra"``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> grid_dijkstra(np.zeros((4, 4), bool), (0, 0), (3, 3), 8).cost == 3 * 2 ** 0.5
+    True
+    """
+    return _run(blocked, start, goal, connectivity, "zero", trace, "grid_dijkstra")
+
+
+def _heuristic_name(heuristic: str, connectivity: int) -> str:
+    if heuristic == "auto":
+        return AUTO[connectivity]
+    if not isinstance(heuristic, str) or heuristic not in HEURISTIC_CODES:
+        raise InvalidInputError(
+            f"unknown heuristic {heuristic!r}; choose one of auto, {', '.join(HEURISTIC_CODES)}"
+        )
+    return heuristic
+
+
+def _tie_margin() -> float:
+    """The reference's relative margin under which a cheaper cost counts as a tie (0 if none)."""
+    return float(getattr(_REFERENCE, "EPS", 0.0))
+
+
+def _unit_costs(name: str, connectivity: int) -> bool:
+    """Whether every g and h is an integer, so that the O(1) bucket queue applies."""
+    return connectivity in (4, 6) and name in ("manhattan", "zero")
+
+
+def _code(name: str) -> int:
+    return _k.H_FACE if name == "face-diagonal" else HEURISTIC_CODES[name]
+
+
+@functools.cache
+def _move_table(ndim: int, connectivity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The moves in :class:`GridGraph`'s order: offsets ``(K, 3)`` [cells], costs ``(K,)``
+    [cells] and, per move, the bit mask of the moves whose end cells must be free for it
+    (its own end and the rest of its bounding box). Raises for a bad ndim or connectivity."""
+    offsets = neighbour_offsets(ndim, connectivity)
+    index = {o: m for m, o in enumerate(offsets)}
+    offset = np.zeros((len(offsets), 3), np.int64)
+    offset[:, :ndim] = offsets
+    cost = np.array([step_cost(o) for o in offsets], np.float64)
+    need = np.array([sum(1 << index[c] for c in (o, *GridGraph._box(o))) for o in offsets], np.int64)
+    return offset, cost, need
+
+
+class _Cells(GridGraph):
+    """:meth:`GridGraph.check_node` (the same checks and messages) without the move list."""
+
+    def __init__(self, blocked: np.ndarray) -> None:  # the moves are not needed: no super().__init__
+        self.blocked = blocked
+        self.shape = blocked.shape
+
+
+class _Grid:
+    """The map as a flat uint8 view (no copy when it is a C-ordered bool array), its shape
+    as 3D (a 2D map has a third axis of length 1) and the moves as flat index steps."""
+
+    def __init__(self, blocked: np.ndarray, offset: np.ndarray) -> None:
+        blocked = np.ascontiguousarray(blocked)
+        self.ndim = blocked.ndim
+        self.shape = blocked.shape + (1,) * (3 - self.ndim)
+        self.blocked = blocked.view(np.uint8).reshape(-1)
+        self.delta = offset @ np.array([self.shape[1] * self.shape[2], self.shape[2], 1], np.int64)
+
+    def flat(self, cell: tuple[int, ...]) -> int:
+        return int(np.ravel_multi_index(cell, self.shape[: self.ndim]))
+
+    def cells(self, flat: np.ndarray) -> list[tuple[int, ...]]:
+        coords = np.stack(np.unravel_index(flat, self.shape[: self.ndim]), axis=1)
+        return [tuple(c) for c in coords.tolist()]
+
+    def view(self, values: np.ndarray) -> np.ndarray:
+        return values.reshape(self.shape[: self.ndim])
+
+
+def _lazy_zeros(n: int, dtype) -> np.ndarray:
+    """A zeroed array whose memory the OS provides page by page, when first touched.
+
+    An anonymous memory map is zero by definition and costs nothing until written, so a
+    search that stays in one corner of an 89 M voxel map pays for that corner only.
+    (``numpy.zeros`` is only lazy until the allocator recycles freed memory; then it
+    clears the whole array first.) Small arrays come from ``numpy.zeros``.
+    """
+    nbytes = n * np.dtype(dtype).itemsize
+    if nbytes < _LAZY_BYTES:
+        return np.zeros(n, dtype)
+    private = {"flags": mmap.MAP_PRIVATE} if hasattr(mmap, "MAP_PRIVATE") else {}  # POSIX; not shared memory
+    return np.frombuffer(mmap.mmap(-1, nbytes, **private), dtype)
+
+
+def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm) -> SearchResult:
+    blocked = np.asarray(blocked, dtype=bool)
+    offset, cost, need = _move_table(blocked.ndim, connectivity)
+    name = _heuristic_name(heuristic, connectivity)
+    cells = _Cells(blocked)
+    cells.check_node(start, "start")
+    cells.check_node(goal, "goal")
+    start = tuple(int(c) for c in start)
+    goal = tuple(int(c) for c in goal)
+
+    grid = _Grid(blocked, offset)
+    s, t = grid.flat(start), grid.flat(goal)
+    args = (grid.blocked, np.array(grid.shape, np.int64), s, t, grid.delta, offset, cost, need,
+            _code(name), _tie_margin())
+    lists = pos = None  # the open list: a heap, unless every g and h is an integer
+    if _unit_costs(name, connectivity):
+        lists = np.full((_k.LEVELS * (sum(grid.shape) - 2), 2), -1, np.int64)
+    n = grid.blocked.size
+    expanded = queued = None
+    if trace:  # each cell is queued once, but may be expanded again (inconsistent heuristic)
+        expanded, queued = np.empty(n, np.int64), np.empty(n, np.int64)
+    while True:
+        g = _lazy_zeros(n, np.float64)
+        parent = _lazy_zeros(n, np.uint8)
+        if lists is None and name != "zero":  # A*: cells improve while queued; update their entries
+            pos = _lazy_zeros(n, np.int32)
+        status, n_expanded, n_queued = _k.search(*args, g, parent, expanded, queued, lists, pos)
+        if status != _k.TRACE_FULL:
+            break
+        expanded = np.empty(2 * expanded.size, np.int64)
+        if lists is not None:
+            lists[:] = -1
+    found = status == _k.FOUND
+    extra = {"n_expanded": int(n_expanded), "n_queued": int(n_queued), "heuristic": name}
+    distance = None
+    if trace:
+        distance = np.where(grid.view(parent) == 0, np.inf, grid.view(g) + 0.0)  # -0.0 -> 0.0
+    common = dict(
+        expanded=grid.cells(expanded[:n_expanded]) if trace else [],
+        queued=grid.cells(queued[:n_queued]) if trace else [],
+        distance=distance,
+        algorithm=algorithm,
+        extra=extra,
+    )
+    if not found:
+        return SearchResult(
+            path=[], cost=float("inf"), found=False,
+            reason=f"the goal {goal!r} cannot be reached from the start {start!r}: "
+            f"the search exhausted the {int(n_expanded)} cells reachable from the start",
+            **common,
+        )
+    path = grid.cells(_k.walk_back(parent, grid.delta, t))
+    return SearchResult(path=path, cost=float(g[t]) + 0.0, found=True, **common)
