@@ -135,7 +135,7 @@ def test_json_accepts_bare_vertex_lists():
     ({"unit": "inch"}, "unit"),
     ({"workspace": [0, 0, 10]}, "workspace"),
     ({"obstacles": {"a": 1}}, "obstacles"),
-    ({"obstacles": [[[1, 1], [2, 1], [2, 2]], {"vertices": [[1, 1], [2, "x"], [2, 2]]}]}, "obstacles[1].vertices[1]"),
+    ({"obstacles": [[[1, 1], [2, 1], [2, 2]], {"vertices": [[1, 1], [2, "x"], [2, 2]]}]}, "obstacles[1].vertices[1][1]"),
     ({"obstacles": [{"name": 3, "vertices": []}]}, "obstacles[0].name"),
 ])
 def test_json_format_errors_name_file_and_field(tmp_path, patch, field):

@@ -91,9 +91,9 @@ def test_json_round_trip_and_errors(tmp_path):
     assert np.array_equal(back.blocked, vm.blocked)
     assert (back.voxel_size, back.origin, back.name) == (0.25, (1.0, 2.0, 0.5), "r")
     data = json.loads(f.read_text())
-    for field, value, words in [("voxel_size_m", -1, "positive"), ("shape", [4, 3], "3 integers"),
+    for field, value, words in [("voxel_size_m", -1, "greater than 0"), ("shape", [4, 3], "at least 3 items"),
                                 ("occupied_voxels", [[9, 0, 0]], "outside"), ("version", 2, "version"),
-                                ("origin_m", [0, 0], "3 numbers")]:
+                                ("origin_m", [0, 0], "at least 3 items")]:
         bad = tmp_path / f"bad-{field}.json"
         bad.write_text(json.dumps({**data, field: value}))
         with pytest.raises(MapFormatError, match=words) as err:

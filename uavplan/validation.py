@@ -9,6 +9,7 @@ themselves are plain JSON Schema (draft 2020-12) dictionaries, checked by ``json
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -152,7 +153,16 @@ def check_schema(data: Any, schema: dict, source: str | None) -> None:
     errors = sorted(validator.iter_errors(data), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path))))
     if errors:
         first = errors[0]
-        raise MapFormatError(_describe(first), source, json_path(first.absolute_path))
+        path = list(first.absolute_path)
+        # a missing or unknown member is named by its own path (drones[0].goal_cell)
+        inst = first.instance
+        if first.validator == "required" and isinstance(inst, dict):
+            missing = [k for k in first.validator_value if k not in inst]
+            path += missing[:1]
+        elif first.validator == "additionalProperties" and isinstance(inst, dict):
+            extra = sorted(k for k in inst if k not in first.schema.get("properties", {}))
+            path += extra[:1]
+        raise MapFormatError(_describe(first), source, json_path(path))
 
 
 def finite(value: Any, name: str, source: str | None = None) -> float:
@@ -163,3 +173,77 @@ def finite(value: Any, name: str, source: str | None = None) -> float:
     if not math.isfinite(f):
         raise MapFormatError(f"expected a finite number, found {value!r}", source, name)
     return f
+
+
+def check_output_file(path: str | os.PathLike, what: str = "output file") -> Path:
+    """``path`` as a :class:`Path` when a file can be written there, else a :class:`MapFormatError`.
+
+    Refused before anything is computed: a folder, a path whose folder does not exist or is
+    not a folder. ``what`` names the option in the message (``"--out"``).
+    """
+    p = Path(os.fspath(path))
+    if p.is_dir():
+        raise MapFormatError(f"{what} is a folder, not a file", str(p))
+    parent = p.parent
+    if not parent.exists():
+        raise MapFormatError(f"{what}: the folder {parent} does not exist", str(p))
+    if not parent.is_dir():
+        raise MapFormatError(f"{what}: {parent} is not a folder", str(p))
+    return p
+
+
+def check_output_dir(path: str | os.PathLike, what: str = "output folder") -> Path:
+    """``path`` as a :class:`Path` when it is a folder or can be made one (it and any missing
+    parents), else a :class:`MapFormatError` (a file in the way)."""
+    p = Path(os.fspath(path))
+    for q in (p, *p.parents):
+        if q.exists():
+            if not q.is_dir():
+                raise MapFormatError(f"{what}: {q} is a file, not a folder", str(p))
+            break
+    return p
+
+
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and
+    :func:`os.replace`, so that the file is either the old one or the whole new one."""
+    with atomic_path(path) as tmp:
+        Path(tmp).write_bytes(data)
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """:func:`atomic_write_bytes` for UTF-8 text."""
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+class atomic_path:
+    """``with atomic_path(target) as tmp:`` write ``tmp`` (same folder, hidden name); on a clean
+    exit it replaces ``target`` at once, on an exception it is removed and ``target`` untouched.
+
+    The temporary name keeps the target's suffix, so that writers that choose the format by
+    the suffix (matplotlib's ``savefig``, pandas) still do.
+    """
+
+    def __init__(self, target: str | os.PathLike) -> None:
+        self.target = Path(os.fspath(target))
+        self.tmp: Path | None = None
+
+    def __enter__(self) -> Path:
+        import tempfile
+
+        fd, name = tempfile.mkstemp(prefix=f".{self.target.name}.", suffix=f".tmp{self.target.suffix}",
+                                    dir=self.target.parent)
+        os.close(fd)
+        self.tmp = Path(name)
+        return self.tmp
+
+    def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
+        assert self.tmp is not None
+        if exc_type is None:
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(self.tmp, 0o666 & ~umask)
+            os.replace(self.tmp, self.target)
+        else:
+            with contextlib.suppress(OSError):
+                self.tmp.unlink()

@@ -10,7 +10,9 @@ from pathlib import Path
 import numpy as np
 
 from uavplan.errors import CellError, InvalidInputError, MapFormatError
+from uavplan.validation import atomic_write_text, check_schema, read_json_file
 from uavplan.world.json_format import check_format
+from uavplan.world.schemas import MAX_CELLS, OCCUPANCY_GRID_SCHEMA, sci
 
 FORMAT = "uavplan.occupancy-grid"
 
@@ -139,18 +141,22 @@ class OccupancyGrid:
 
     def to_json(self, path: str | Path) -> None:
         """Write the grid as JSON (rows as text, ``#`` blocked)."""
-        Path(path).write_text(json.dumps(self.to_dict(), indent=1) + "\n")
+        atomic_write_text(path, json.dumps(self.to_dict(), indent=1) + "\n")
 
     @classmethod
     def from_dict(cls, data: dict, source: str | None = None) -> OccupancyGrid:
         """Build from the dict of :meth:`to_dict`; errors name ``source`` and the field."""
         check_format(data, FORMAT, None, source)
+        check_schema(data, OCCUPANCY_GRID_SCHEMA, source)
         rows = data.get("rows")
         if not isinstance(rows, list) or not rows or not all(isinstance(r, str) for r in rows):
             raise MapFormatError("must be a non-empty list of strings", source, "rows")
         widths = {len(r) for r in rows}
         if len(widths) != 1:
             raise MapFormatError(f"rows have different lengths {sorted(widths)}", source, "rows")
+        cells = len(rows) * len(rows[0])
+        if cells > MAX_CELLS:
+            raise MapFormatError(f"grid of {sci(cells)} cells exceeds the {sci(MAX_CELLS)}-cell limit", source, "rows")
         bad = {ch for r in rows for ch in r} - set("#.")
         if bad:
             raise MapFormatError(f"unknown cell characters {sorted(bad)} (use '#' and '.')", source, "rows")
@@ -166,8 +172,4 @@ class OccupancyGrid:
     @classmethod
     def from_json(cls, path: str | Path) -> OccupancyGrid:
         """Read a grid written by :meth:`to_json`."""
-        try:
-            data = json.loads(Path(path).read_text())
-        except json.JSONDecodeError as exc:
-            raise MapFormatError(f"not valid JSON ({exc})", str(path)) from None
-        return cls.from_dict(data, str(path))
+        return cls.from_dict(read_json_file(path, "occupancy grid file"), str(path))

@@ -39,7 +39,9 @@ from typing import Any
 import numpy as np
 
 from uavplan.errors import InvalidInputError, MapFormatError
+from uavplan.validation import atomic_write_text, check_schema, read_json_file
 from uavplan.world.json_format import check_format
+from uavplan.world.schemas import POLYGON_MAP_SCHEMA
 
 FORMAT = "uavplan.polygon-map"
 UNITS: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001}
@@ -206,12 +208,13 @@ class PolygonMap:
 
     def to_json(self, path: str | Path) -> None:
         """Write the map as JSON (see the module docstring for the format)."""
-        Path(path).write_text(json.dumps(self.to_dict(), indent=1) + "\n")
+        atomic_write_text(path, json.dumps(self.to_dict(), indent=1) + "\n")
 
     @classmethod
     def from_dict(cls, data: Any, source: str | None = None) -> PolygonMap:
         """Build a map from the dict of :meth:`to_dict`; errors name ``source`` and the field."""
         check_format(data, FORMAT, None, source)
+        check_schema(data, POLYGON_MAP_SCHEMA, source)
         unit = data.get("unit", "m")
         if unit not in UNITS:
             raise MapFormatError(f"must be one of {', '.join(UNITS)}; got {unit!r}", source, "unit")
@@ -249,11 +252,7 @@ class PolygonMap:
     @classmethod
     def from_json(cls, path: str | Path) -> PolygonMap:
         """Read a map written by :meth:`to_json`."""
-        try:
-            data = json.loads(Path(path).read_text())
-        except json.JSONDecodeError as exc:
-            raise MapFormatError(f"not valid JSON ({exc})", str(path)) from None
-        return cls.from_dict(data, str(path))
+        return cls.from_dict(read_json_file(path, "polygon map file"), str(path))
 
     # -- random rooms (benchmarks, tests, teaching) ------------------------------------------
     @classmethod

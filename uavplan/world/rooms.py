@@ -56,7 +56,9 @@ from typing import Any
 import numpy as np
 
 from uavplan.errors import InvalidInputError, MapFormatError
+from uavplan.validation import atomic_write_text, check_schema
 from uavplan.world.json_format import check_format
+from uavplan.world.schemas import ROOM_SCHEMA
 from uavplan.world.voxel_map import VoxelMap, int_list, number_list, positive_number, read_json, shape_for
 
 FORMAT = "uavplan.room"
@@ -139,12 +141,12 @@ class Room:
     def load(cls, path: str | Path) -> Room:
         """Read and validate a room file (see the module docstring)."""
         path = Path(path)
-        return cls.from_dict(read_json(path), str(path), base_dir=path.parent)
+        return cls.from_dict(read_json(path, "room file"), str(path), base_dir=path.parent)
 
     def save(self, path: str | Path) -> None:
-        """Write the room file; a mesh reference is rewritten relative to the new file."""
+        """Write the room file (atomically); a mesh reference is rewritten relative to the new file."""
         path = Path(path)
-        Path(path).write_text(compact_json(self.to_dict(base_dir=path.parent)) + "\n")
+        atomic_write_text(path, compact_json(self.to_dict(base_dir=path.parent)) + "\n")
 
     def to_dict(self, base_dir: str | Path | None = None) -> dict:
         obstacles = dict(self.obstacles)
@@ -168,6 +170,7 @@ class Room:
     def from_dict(cls, data: Any, source: str | None = None, base_dir: str | Path | None = None) -> Room:
         """Validate a room dict; errors name ``source`` and the field."""
         check_format(data, FORMAT, 1, source)
+        check_schema(data, ROOM_SCHEMA, source)
         known = {"format", "version", "name", "description", "voxel_size_m", "size_m", "origin_m", "obstacles",
                  "drones", "reference"}
         unknown = sorted(set(data) - known)
@@ -216,14 +219,23 @@ def compact_json(data: Any) -> str:
                   lambda m: "[" + ", ".join(x.strip() for x in m.group(1).split(",")) + "]", text)
 
 
+def normalise_id(drone_id: DroneId) -> str:
+    """The drone id as compared and reported everywhere: text without surrounding blanks
+    (``1``, ``"1"`` and ``" 1"`` are the same drone)."""
+    return str(drone_id).strip()
+
+
 def check_unique_ids(drones: Sequence[DroneTask], source: str | None = None) -> None:
-    """Raise naming the repeated drone id (and the file)."""
-    seen: dict = {}
+    """Raise naming both entries of a repeated drone id (and the file); ids are compared
+    after :func:`normalise_id`."""
+    seen: dict[str, int] = {}
     for n, d in enumerate(drones):
-        key = (type(d.id).__name__, d.id)
+        key = normalise_id(d.id)
         if key in seen:
-            raise MapFormatError(f"drone id {d.id!r} is used twice (drones[{seen[key]}] and drones[{n}])",
-                                 source, f"drones[{n}].id")
+            first = drones[seen[key]].id
+            both = (f"drones[{seen[key]}] and drones[{n}]" if first == d.id else
+                    f"drones[{seen[key]}] has {first!r}, drones[{n}] has {d.id!r}: the same drone")
+            raise MapFormatError(f"drone id {d.id!r} is used twice ({both})", source, f"drones[{n}].id")
         seen[key] = n
 
 
@@ -235,7 +247,7 @@ def _drone(d: Any, n: int, source: str | None) -> DroneTask:
     if unknown:
         raise MapFormatError(f"unknown field(s) {unknown}", source, f"{where}.{unknown[0]}")
     drone_id = d.get("id")
-    if isinstance(drone_id, bool) or not isinstance(drone_id, (int, str)) or drone_id == "":
+    if isinstance(drone_id, bool) or not isinstance(drone_id, (int, str)) or not str(drone_id).strip():
         raise MapFormatError(f"must be an integer or a non-empty string, got {drone_id!r}", source, f"{where}.id")
     start = int_list(d.get("start_cell"), 2, source, f"{where}.start_cell")
     goal = int_list(d.get("goal_cell"), 2, source, f"{where}.goal_cell")
@@ -294,8 +306,10 @@ def _obstacles(obstacles: Any, shape: tuple, voxel: float, origin: tuple, name: 
         if not isinstance(mesh, dict) or not isinstance(mesh.get("file"), str) or set(mesh) - {"file"}:
             raise MapFormatError('must be {"file": "name.obj"}', source, "obstacles.mesh")
         path = _mesh_path(mesh, base_dir)
-        if not path.is_file():
+        if not path.exists():
             raise MapFormatError(f"mesh file {path} not found", source, "obstacles.mesh.file")
+        if not path.is_file():
+            raise MapFormatError(f"mesh file {path} is a folder, not a file", source, "obstacles.mesh.file")
         try:
             blocked |= VoxelMap.from_mesh(path, voxel, vm.size_m, origin, name).blocked
         except InvalidInputError as exc:

@@ -31,7 +31,9 @@ from typing import Any
 import numpy as np
 
 from uavplan.errors import CellError, InvalidInputError, MapFormatError
+from uavplan.validation import atomic_write_text, check_schema, read_json_file
 from uavplan.world.json_format import check_format
+from uavplan.world.schemas import MAX_MESH_VOXELS, MAX_VOXELS, VOXEL_MAP_SCHEMA, sci
 
 FORMAT = "uavplan.voxel-map"
 _EPS = 1e-9
@@ -199,6 +201,7 @@ class VoxelMap:
     def from_voxels(cls, shape: Sequence[int], voxels: Iterable[Sequence[int]], voxel_size: float = 0.5,
                     origin: Sequence[float] = (0.0, 0.0, 0.0), name: str = "") -> VoxelMap:
         """From a list of occupied ``(i, j, k)`` voxels; one outside the room is an error."""
+        check_voxel_count(shape)
         blocked = np.zeros(tuple(int(n) for n in shape), dtype=bool)
         for n, v in enumerate(voxels):
             idx = tuple(int(c) for c in v)
@@ -270,6 +273,9 @@ class VoxelMap:
         if size_m is None:
             size_m = [math.ceil((h - o) / voxel_size - _EPS) * voxel_size for h, o in zip(hi, origin)]
         shape = shape_for(size_m, voxel_size)
+        if math.prod(shape) > MAX_MESH_VOXELS:
+            raise InvalidInputError(f"voxelising a mesh into {sci(math.prod(shape))} voxels exceeds the "
+                                    f"{sci(MAX_MESH_VOXELS)}-voxel limit for meshes; use a larger voxel size")
         vm = cls(np.zeros(shape, bool), voxel_size, origin, name)
         centres = vm.centers(np.argwhere(np.ones(shape, bool)))
         blocked = np.zeros(shape, dtype=bool)
@@ -289,14 +295,20 @@ class VoxelMap:
                 "occupied_voxels": [list(v) for v in self.occupied_voxels()]}
 
     def to_json(self, path: str | Path) -> None:
-        Path(path).write_text(json.dumps(self.to_dict()) + "\n")
+        """Write :meth:`to_dict` as JSON (atomically: the file is whole or untouched)."""
+        atomic_write_text(path, json.dumps(self.to_dict()) + "\n")
 
     @classmethod
     def from_dict(cls, data: Any, source: str | None = None) -> VoxelMap:
         """From :meth:`to_dict`; errors name ``source`` and the field."""
         check_format(data, FORMAT, 1, source)
+        check_schema(data, VOXEL_MAP_SCHEMA, source)
         v = positive_number(data.get("voxel_size_m"), source, "voxel_size_m")
         shape = int_list(data.get("shape"), 3, source, "shape", minimum=1)
+        try:
+            check_voxel_count(shape)
+        except InvalidInputError as exc:
+            raise MapFormatError(str(exc), source, "shape") from None
         origin = number_list(data.get("origin_m", [0.0, 0.0, 0.0]), 3, source, "origin_m")
         voxels = data.get("occupied_voxels", [])
         if not isinstance(voxels, list):
@@ -324,18 +336,24 @@ def shape_for(size_m: Sequence[float], voxel_size: float) -> tuple[int, int, int
             raise InvalidInputError(
                 f"room size along {axis} ({s} m) is not a whole number of voxels of {voxel_size} m")
         shape.append(round(n))
+    check_voxel_count(shape)
     return tuple(shape)
 
 
-def read_json(path: str | Path) -> Any:
-    """Parse a JSON file; a missing or malformed file is a :class:`MapFormatError` naming it."""
-    try:
-        return json.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise MapFormatError("file not found", str(path)) from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise MapFormatError(f"not valid JSON ({exc})", str(path)) from None
+def check_voxel_count(shape: Sequence[int]) -> int:
+    """The number of voxels of ``shape``; more than :data:`~uavplan.world.schemas.MAX_VOXELS`
+    is an :class:`InvalidInputError` (checked before any array is allocated)."""
+    count = math.prod(int(n) for n in shape)
+    if count > MAX_VOXELS:
+        raise InvalidInputError(f"room of {sci(count)} voxels ({' x '.join(str(int(n)) for n in shape)}) exceeds "
+                                f"the {sci(MAX_VOXELS)}-voxel limit; use a larger voxel size")
+    return count
 
+
+def read_json(path: str | Path, what: str = "file") -> Any:
+    """Parse a JSON file with :func:`uavplan.validation.read_json_file`: a missing, folder,
+    binary, oversized, too deeply nested or malformed file is a :class:`MapFormatError` naming it."""
+    return read_json_file(path, what)
 
 
 
@@ -367,10 +385,19 @@ def _mesh_bodies(mesh: Any) -> list:
     import trimesh
 
     if isinstance(mesh, (str, Path)):
+        source = str(mesh)
+        if not Path(source).is_file():
+            raise MapFormatError("mesh file not found" if not Path(source).exists() else "the mesh is a folder",
+                                 source)
         try:
-            mesh = trimesh.load(str(mesh), force=None)
-        except (OSError, ValueError) as exc:
-            raise MapFormatError(f"cannot read the mesh ({exc})", str(mesh)) from None
+            mesh = trimesh.load(source, force=None)
+        except NotImplementedError:
+            raise MapFormatError("not a mesh file trimesh can read (use STL, OBJ, PLY, OFF or GLB)",
+                                 source) from None
+        except (OSError, ValueError, KeyError, IndexError) as exc:
+            raise MapFormatError(f"cannot read the mesh ({' '.join(str(exc).split())[:120]})", source) from None
+        if not isinstance(mesh, (trimesh.Scene, trimesh.Trimesh)) or not _has_faces(mesh):
+            raise MapFormatError("not a mesh: the file has no faces", source)
     if isinstance(mesh, trimesh.Scene):
         bodies = list(mesh.dump())
     elif isinstance(mesh, trimesh.Trimesh):
@@ -381,6 +408,14 @@ def _mesh_bodies(mesh: Any) -> list:
     if not bodies:
         raise InvalidInputError("the mesh has no faces")
     return bodies
+
+
+def _has_faces(mesh: Any) -> bool:
+    import trimesh
+
+    if isinstance(mesh, trimesh.Scene):
+        return any(len(getattr(g, "faces", ())) for g in mesh.geometry.values())
+    return len(mesh.faces) > 0
 
 
 def _surface_voxels(vm: VoxelMap, body: Any) -> np.ndarray:
