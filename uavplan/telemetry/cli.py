@@ -15,17 +15,19 @@ drone (planned and flown length [m], predicted and flown time off the floor [s],
 per axis of the odometry and, on emulated flights, of the true pose [cm]) and writes
 ``analysis.csv`` and the figures (trajectories, flight times, RMSE, heights).
 
-Exit codes: 0 done, 2 invalid input (the message names the file and what is wrong).
+Exit codes: 0 done, 2 invalid input (one line naming the file and what is wrong; nothing is
+written then). ``analysis.csv`` and the figures are written atomically (a temporary file in
+the same folder, then renamed), so that a folder never holds half a file.
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 from typing import Any
 
-from uavplan.errors import InvalidInputError
+from uavplan.errors import MapFormatError
+from uavplan.validation import atomic_path, check_output_dir
 
 EXIT_OK, EXIT_INVALID = 0, 2
 COLUMNS = (("drone", "drone", "{}"), ("samples", "lines", "{:d}"), ("planned_length_m", "plan [m]", "{:.2f}"),
@@ -58,6 +60,8 @@ def references_from_plan(plan: dict, style: str, source: str = "plan") -> tuple[
     from uavplan.telemetry.experiments import TELLO_TAKEOFF_M
     from uavplan.telemetry.reference import Reference
 
+    if not isinstance(plan.get("limits"), dict):
+        raise MapFormatError("missing or malformed field 'limits'", source, "limits")
     limits = FlightLimits.from_dict(dict(plan["limits"]), f"{source}: field 'limits'")
     refs, lengths = {}, {}
     for n, d in enumerate(plan.get("drones", [])):
@@ -79,6 +83,7 @@ def references_for(log: Any, plan: dict | None = None, style: str | None = None,
     refs = {} if plan is not None else references_from_meta(log.meta)
     if plan is None and not refs:
         plan = log.meta.get("plan")
+        plan_source = f"{log.source} (metadata field 'plan')"
     if plan is not None:
         return references_from_plan(plan, style, plan_source)
     return refs, None
@@ -121,10 +126,30 @@ def write_figures(log: Any, analysis: Any, refs: dict, out: Path) -> list[Path]:
     for name, make in figures.items():
         fig = make()
         path = out / f"{name}.png"
-        fig.savefig(path, dpi=110, bbox_inches="tight")
-        plt.close(fig)
+        try:
+            with atomic_path(path) as tmp:
+                fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")
+        finally:
+            plt.close(fig)
         written.append(path)
     return written
+
+
+def output_folder(args: argparse.Namespace) -> Path:
+    """The folder of ``analysis.csv`` and the figures, checked before the analysis: ``--out``, or
+    ``analysis`` beside the log; a file in the way is an error naming it."""
+    source = Path(args.flight)
+    if args.out:
+        return check_output_dir(args.out, "--out")
+    return check_output_dir((source if source.is_dir() else source.parent) / "analysis", "analysis folder")
+
+
+def _check_plan_file(path: str) -> None:
+    p = Path(path)
+    if not p.exists():
+        raise MapFormatError("plan file not found", path)
+    if not p.is_file():
+        raise MapFormatError("plan file is a folder, not a file", path)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -132,14 +157,14 @@ def run(args: argparse.Namespace) -> int:
     from uavplan.telemetry.analysis import analyze
     from uavplan.telemetry.export import read_flight
 
-    try:
-        log = read_flight(args.flight)
-        plan = read_plan(args.plan) if args.plan else None
-        refs, lengths = references_for(log, plan, args.style, plan_source=str(args.plan))
-        analysis = analyze(log, refs, args.align, planned_lengths=lengths)
-    except (InvalidInputError, FileNotFoundError) as exc:
-        print(f"uavplan analyze: error: {exc}", file=sys.stderr)
-        return EXIT_INVALID
+    # every input is checked, and every output place, before anything is written
+    out = output_folder(args)
+    if args.plan:
+        _check_plan_file(args.plan)
+    log = read_flight(args.flight)
+    plan = read_plan(args.plan) if args.plan else None
+    refs, lengths = references_for(log, plan, args.style, plan_source=str(args.plan))
+    analysis = analyze(log, refs, args.align, planned_lengths=lengths)
     table = analysis.table()
     label = log.meta.get("label") or Path(args.flight).name
     print(f"flight {label}: {len(log.drones)} drones, {len(log.frame)} state lines, "
@@ -149,10 +174,9 @@ def run(args: argparse.Namespace) -> int:
     garbled = sum(c.get("garbled", 0) for c in log.meta.get("counts", {}).values())
     if garbled:
         print(f"{garbled} garbled state lines were skipped")
-    source = Path(args.flight)
-    out = Path(args.out) if args.out else (source if source.is_dir() else source.parent) / "analysis"
     out.mkdir(parents=True, exist_ok=True)
-    table.to_csv(out / "analysis.csv", index=False)
+    with atomic_path(out / "analysis.csv") as tmp:
+        table.to_csv(tmp, index=False)
     if not args.no_figures:
         for path in write_figures(log, analysis, refs, out):
             print(f"figure: {path}")

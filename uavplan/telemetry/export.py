@@ -17,6 +17,7 @@ schema metadata.
 
 from __future__ import annotations
 
+import errno
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,13 +25,25 @@ from typing import Any
 
 import numpy as np
 
-from uavplan.errors import InvalidInputError
+from uavplan.errors import InvalidInputError, MapFormatError
 from uavplan.telemetry.recorder import GARBLED_FILE, META_FILE, STATE_FILE, TRUTH_FILE
-from uavplan.telemetry.schema import DECIMALS, GARBLED_COLUMNS, SCHEMA, TRUE_COLUMNS, conform
+from uavplan.telemetry.schema import (
+    DECIMALS,
+    GARBLED_COLUMNS,
+    META_SCHEMA,
+    SCHEMA,
+    TRUE_COLUMNS,
+    TRUTH_REQUIRED,
+    conform,
+)
+from uavplan.validation import check_schema, parse_json_text, read_json_file
 
 _META_KEY = b"uavplan.flight"
 _GARBLED_KEY = b"uavplan.garbled"
 _CHUNK = 30000
+_STATE_DTYPES = {c: d for c, (d, _) in SCHEMA.items()}
+#: columns a state.csv must have (the true pose and the estimate may be missing)
+_STATE_REQUIRED = tuple(c for c in SCHEMA if c not in TRUE_COLUMNS + ("x", "y", "z"))
 
 
 @dataclass
@@ -75,19 +88,54 @@ def _exact_floats() -> dict:
     return {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
 
 
-def _read_csv(path: Path, columns: dict[str, str]) -> Any:
-    """Read a CSV written by the recorder; a last line cut short by a crash is left out."""
+def _read_csv(path: Path, columns: dict[str, str], required: tuple[str, ...] = ()) -> Any:
+    """Read a CSV written by the recorder; a last line cut short by a crash is left out.
+
+    Every problem is a :class:`~uavplan.errors.MapFormatError` naming ``path``: an empty or
+    binary file, text that is not UTF-8 or not CSV, a header without the ``required`` columns.
+    """
     import io
 
     import pandas as pd
 
+    source = str(path)
     data = path.read_bytes()
-    if data and not data.endswith(b"\n"):
+    if not data.strip():
+        raise MapFormatError("the file is empty (no header line)", source)
+    if b"\x00" in data:
+        raise MapFormatError("not a CSV text file (it holds NUL bytes: a binary file?)", source)
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise MapFormatError("not UTF-8 text (a binary file?)", source) from None
+    if not data.endswith(b"\n"):
         data = data[:data.rfind(b"\n") + 1]
+        if not data.strip():
+            raise MapFormatError("the header line is cut short (no line end)", source)
     strings = {c: str for c, dtype in columns.items() if dtype == "str"}
-    return pd.read_csv(io.BytesIO(data), dtype=strings, keep_default_na=False, na_values={c: [""] for c in columns
-                                                                               if columns[c] != "str"},
-                       **_exact_floats())
+    try:
+        frame = pd.read_csv(io.BytesIO(data), dtype=strings, keep_default_na=False,
+                            na_values={c: [""] for c in columns if columns[c] != "str"}, **_exact_floats())
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, ValueError) as exc:
+        raise MapFormatError(f"not a readable CSV ({' '.join(str(exc).split())[:160]})", source) from None
+    missing = [c for c in required if c not in frame.columns]
+    if missing:
+        raise MapFormatError(f"missing column(s) {', '.join(missing)} (a cut or foreign header?)", source)
+    return frame
+
+
+def _conform(frame: Any, source: str) -> Any:
+    """:func:`~uavplan.telemetry.schema.conform`, its errors naming ``source``."""
+    try:
+        return conform(frame)
+    except InvalidInputError as exc:
+        raise MapFormatError(str(exc).removeprefix("telemetry frame: "), source) from None
+
+
+def _check_meta(meta: Any, source: str) -> dict:
+    """The metadata checked against :data:`~uavplan.telemetry.schema.META_SCHEMA`."""
+    check_schema(meta, META_SCHEMA, source)
+    return meta
 
 
 def _empty_garbled() -> Any:
@@ -97,7 +145,7 @@ def _empty_garbled() -> Any:
                          for c in GARBLED_COLUMNS})
 
 
-def _conform_garbled(frame: Any) -> Any:
+def _conform_garbled(frame: Any, source: str | None = None) -> Any:
     import pandas as pd
 
     if frame is None or len(frame) == 0:
@@ -106,7 +154,11 @@ def _conform_garbled(frame: Any) -> Any:
     for c in GARBLED_COLUMNS:
         col = frame[c] if c in frame.columns else pd.Series([np.nan] * len(frame))
         if c in ("t", "monotonic", "wall"):
-            out[c] = pd.to_numeric(col).astype("float64").round(6).reset_index(drop=True)
+            try:
+                col = pd.to_numeric(col)
+            except (TypeError, ValueError):
+                raise MapFormatError(f"column {c!r} of the garbled lines is not a number", source) from None
+            out[c] = col.astype("float64").round(6).reset_index(drop=True)
         else:
             out[c] = col.astype(object).where(col.notna(), "").astype(str).reset_index(drop=True)
     return pd.DataFrame(out)
@@ -141,9 +193,17 @@ def read_truth(folder: str | Path) -> Any:
     import pandas as pd
 
     path = Path(folder) / TRUTH_FILE
-    if not path.is_file():
+    if not path.exists():
         return None
-    return pd.read_csv(path, dtype={"drone": str}, **_exact_floats())
+    if path.is_dir():
+        raise MapFormatError("is a folder, not a file", str(path))
+    truth = _read_csv(path, {"drone": "str"}, TRUTH_REQUIRED)
+    for c in TRUTH_REQUIRED[1:]:
+        try:
+            truth[c] = pd.to_numeric(truth[c]).astype(float)
+        except (TypeError, ValueError):
+            raise MapFormatError(f"column {c!r} is not a number on every line", str(path)) from None
+    return truth
 
 
 def read_flight(path: str | Path) -> FlightLog:
@@ -158,7 +218,7 @@ def read_flight(path: str | Path) -> FlightLog:
     """
     path = Path(path)
     if not path.exists():
-        raise FileNotFoundError(f"no flight log at {path}")
+        raise FileNotFoundError(errno.ENOENT, "no flight log there", str(path))
     try:
         if path.is_dir() or path.name == STATE_FILE:
             return _read_folder(path if path.is_dir() else path.parent)
@@ -168,32 +228,37 @@ def read_flight(path: str | Path) -> FlightLog:
         if suffix == ".parquet":
             return _read_parquet(path)
         if suffix == ".csv":
-            return FlightLog(conform(_read_csv(path, {c: d for c, (d, _) in SCHEMA.items()})), {}, _empty_garbled(),
-                             path)
+            return FlightLog(_conform(_read_csv(path, _STATE_DTYPES), str(path)), {}, _empty_garbled(), path)
+    except MapFormatError as exc:
+        if exc.path is None:
+            raise MapFormatError(str(exc), str(path)) from None
+        raise
     except InvalidInputError as exc:
         raise InvalidInputError(f"flight log {path}: {exc}") from None
-    raise InvalidInputError(f"flight log {path}: not a flight folder, .csv, .xlsx or .parquet")
+    raise MapFormatError("not a flight folder, .csv, .xlsx or .parquet", str(path))
 
 
 def _read_folder(folder: Path) -> FlightLog:
     state = folder / STATE_FILE
     if not state.is_file():
-        raise InvalidInputError(f"no {STATE_FILE} in the flight folder")
+        raise MapFormatError(f"no {STATE_FILE} in the flight folder" if not state.exists()
+                             else f"{STATE_FILE} is a folder, not a file", str(folder))
     meta = {}
-    if (folder / META_FILE).is_file():
-        try:
-            meta = json.loads((folder / META_FILE).read_text())
-        except json.JSONDecodeError as exc:
-            raise InvalidInputError(f"{META_FILE} is not JSON ({exc})") from None
-    frame = _read_csv(state, {c: d for c, (d, _) in SCHEMA.items()})
+    if (folder / META_FILE).exists():
+        meta_file = str(folder / META_FILE)
+        meta = _check_meta(read_json_file(meta_file, "flight metadata"), meta_file)
+    frame = _read_csv(state, _STATE_DTYPES, _STATE_REQUIRED)
     truth = read_truth(folder)
     if truth is not None:
         frame = attach_truth(frame, truth)
     garbled = None
-    if (folder / GARBLED_FILE).is_file():
-        garbled = _read_csv(folder / GARBLED_FILE, {c: "str" if c not in ("t", "monotonic", "wall") else "float64"
-                                                    for c in GARBLED_COLUMNS})
-    return FlightLog(conform(frame), meta, _conform_garbled(garbled), folder)
+    garbled_file = folder / GARBLED_FILE
+    if garbled_file.exists():
+        if garbled_file.is_dir():
+            raise MapFormatError("is a folder, not a file", str(garbled_file))
+        garbled = _read_csv(garbled_file, {c: "str" if c not in ("t", "monotonic", "wall") else "float64"
+                                           for c in GARBLED_COLUMNS}, ("raw",))
+    return FlightLog(_conform(frame, str(state)), meta, _conform_garbled(garbled, str(garbled_file)), folder)
 
 
 def write_xlsx(log: FlightLog, path: str | Path) -> Path:
@@ -214,19 +279,27 @@ def _read_xlsx(path: Path) -> FlightLog:
     import zipfile
 
     import pandas as pd
+    from openpyxl.utils.exceptions import InvalidFileException
 
+    source = str(path)
     try:
         sheets = pd.read_excel(path, sheet_name=None, engine="openpyxl",
                                dtype={c: str for c, (d, _) in SCHEMA.items() if d == "str"})
-    except (ValueError, OSError, KeyError, zipfile.BadZipFile) as exc:
-        raise InvalidInputError(f"not a readable workbook ({exc})") from None
+    except (ValueError, KeyError, zipfile.BadZipFile, InvalidFileException) as exc:
+        raise MapFormatError(f"not a readable workbook ({' '.join(str(exc).split())[:160]})", source) from None
     if "telemetry" not in sheets:
-        raise InvalidInputError("no sheet 'telemetry'")
+        raise MapFormatError("no sheet 'telemetry'", source)
     meta = {}
     if "meta" in sheets and len(sheets["meta"]):
-        text = "".join(str(v) for v in sheets["meta"]["meta_json"].fillna(""))
-        meta = json.loads(text) if text else {}
-    return FlightLog(conform(sheets["telemetry"]), meta, _conform_garbled(sheets.get("garbled")), path)
+        sheet = sheets["meta"]
+        if "meta_json" not in sheet.columns:
+            raise MapFormatError("the sheet 'meta' has no column 'meta_json'", source)
+        text = "".join(str(v) for v in sheet["meta_json"].fillna(""))
+        if text.strip():
+            where = f"{source} (sheet 'meta')"
+            meta = _check_meta(parse_json_text(text, where, "sheet 'meta'"), where)
+    return FlightLog(_conform(sheets["telemetry"], f"{source} (sheet 'telemetry')"), meta,
+                     _conform_garbled(sheets.get("garbled"), f"{source} (sheet 'garbled')"), path)
 
 
 def write_parquet(log: FlightLog, path: str | Path) -> Path:
@@ -247,12 +320,16 @@ def _read_parquet(path: Path) -> FlightLog:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    source = str(path)
     try:
         table = pq.read_table(path)
     except (pa.ArrowInvalid, OSError) as exc:
-        raise InvalidInputError(f"not a readable Parquet file ({exc})") from None
+        raise MapFormatError(f"not a readable Parquet file ({' '.join(str(exc).split())[:160]})", source) from None
     raw = (table.schema.metadata or {}).get(_META_KEY)
-    meta = json.loads(raw) if raw else {}
+    meta = {}
+    if raw:
+        where = f"{source} (metadata {_META_KEY.decode()})"
+        meta = _check_meta(parse_json_text(raw.decode("utf-8", errors="replace"), where, "flight metadata"), where)
     garbled = None
     if (table.schema.metadata or {}).get(_GARBLED_KEY):
         import io
@@ -261,7 +338,7 @@ def _read_parquet(path: Path) -> FlightLog:
 
         garbled = pd.read_json(io.StringIO(table.schema.metadata[_GARBLED_KEY].decode()), orient="split",
                                dtype={c: str for c in GARBLED_COLUMNS if c not in ("t", "monotonic", "wall")})
-    return FlightLog(conform(table.to_pandas()), meta, _conform_garbled(garbled), path)
+    return FlightLog(_conform(table.to_pandas(), source), meta, _conform_garbled(garbled, source), path)
 
 
 def load_frame(path: str | Path) -> Any:

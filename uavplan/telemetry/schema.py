@@ -165,3 +165,50 @@ def empty_frame() -> Any:
     import pandas as pd
 
     return conform(pd.DataFrame({c: [] for c in COLUMNS}))
+
+
+_NUM = {"type": "number"}
+_XYZ = {"type": "array", "items": _NUM, "minItems": 3, "maxItems": 3}
+
+#: JSON Schema of a flight's metadata (``meta.json``, the ``meta`` sheet of an XLSX, the
+#: Parquet schema metadata): the fields the analysis reads are checked, others are kept as
+#: they are (see :mod:`uavplan.telemetry.recorder` for the whole layout)
+META_SCHEMA: dict = {
+    "$schema": "https://json-schema.org/draft/2020-12/schema",
+    "title": "uavplan.flight metadata",
+    "type": "object",
+    "properties": {
+        "format": {"const": "uavplan.flight"},
+        "version": {"type": "integer"},
+        "label": {"type": ["string", "null"]},
+        "time_scale": {"type": "number", "exclusiveMinimum": 0},
+        "drones": {"type": "array", "items": {
+            "type": "object", "required": ["id"],
+            "properties": {"id": {"type": ["integer", "string"]},
+                           "start": {"type": "array", "items": _NUM, "minItems": 4, "maxItems": 4}}}},
+        "counts": {"type": "object", "additionalProperties": {
+            "type": "object", "properties": {"lines": {"type": "integer", "minimum": 0},
+                                             "garbled": {"type": "integer", "minimum": 0}}}},
+        "plan": {"type": ["object", "null"],
+                 "properties": {"limits": {"type": "object"}, "connectivity": {"type": ["integer", "null"]},
+                                "drones": {"type": "array", "items": {
+                                    "type": "object", "required": ["id"],
+                                    "properties": {"id": {"type": ["integer", "string"]},
+                                                   "status": {"type": "string"}},
+                                    "if": {"properties": {"status": {"const": "planned"}}, "required": ["status"]},
+                                    "then": {"required": ["length_m"], "properties": {"length_m": _NUM}}}}},
+                 "if": {"type": "object", "properties": {"drones": {"minItems": 1}}, "required": ["drones"]},
+                 "then": {"required": ["limits"]}},
+        "mission": {"type": ["object", "null"], "properties": {
+            "style": {"enum": ["thesis", "compact"]},
+            "drones": {"type": ["object", "null"], "additionalProperties": {
+                "type": ["object", "null"],
+                "properties": {"commands": {"type": "array", "items": {"type": "string"}},
+                               "start_m": _XYZ, "heading_deg": _NUM,
+                               "waypoints_m": {"type": ["array", "null"], "items": _XYZ},
+                               "send_times": {"type": ["array", "null"], "items": _NUM}}}}}},
+    },
+}
+
+#: columns a true-pose table (``truth.csv``) must have
+TRUTH_REQUIRED = ("drone", "monotonic", "x", "y", "z")

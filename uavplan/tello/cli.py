@@ -5,19 +5,29 @@
 to ``base + i`` port 8889 and runs until Ctrl-C (or ``--duration`` wall seconds). A
 client then flies it like real drones: ``Swarm(["127.0.0.11", …], time_scale=10)``.
 Exit codes: 0 after a clean stop, 2 for invalid options (a non-loopback address, a port
-in use, a malformed ``--drift``/``--faults``).
+in use, a malformed ``--drift``/``--faults``, a number out of range, a ``--truth-log`` that
+cannot be written), refused in one line before any socket is opened. The ``--truth-log``
+CSV is written atomically on exit.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import math
 import sys
 import time
+from dataclasses import fields
 
 from uavplan.errors import InvalidInputError
 from uavplan.tello.addresses import COMMAND_PORT, DEFAULT_BASE, STATE_PORT
 from uavplan.tello.emulator import FAULT_KINDS, TRUTH_COLUMNS, Drift, Emulator, FaultConfig
+from uavplan.validation import atomic_path, check_output_file
+
+#: the most drones one ``uavplan emulate`` runs (each has its own loopback address)
+MAX_DRONES = 1000
+#: the fastest emulated clock [emulated seconds per wall second]
+MAX_TIME_SCALE = 1000.0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -39,7 +49,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _write_truth(emu: Emulator, path: str) -> None:
-    with open(path, "w", newline="") as f:
+    """The true poses as CSV, written atomically (the file is whole or not there)."""
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
         out = csv.writer(f)
         out.writerow(["host", *TRUTH_COLUMNS, "monotonic"])
         for host in emu.hosts:
@@ -48,15 +59,41 @@ def _write_truth(emu: Emulator, path: str) -> None:
                 out.writerow([host, *(cols[c][i] for c in TRUTH_COLUMNS), cols["monotonic"][i]])
 
 
+def _in_range(option: str, value: float, low: float, high: float, unit: str = "") -> None:
+    if not (math.isfinite(value) and low <= value <= high):
+        def show(v: float) -> str:
+            return f"{v:g}" if isinstance(v, float) else str(v)
+        raise InvalidInputError(f"{option}: {value!r} is outside the accepted range {show(low)} to {show(high)}{unit}")
+
+
+def check_options(args: argparse.Namespace) -> tuple[Drift, FaultConfig]:
+    """Range-check every option before any socket is opened; each error is one line naming the
+    option. Returns the parsed ``--drift`` and ``--faults``."""
+    _in_range("--drones", args.drones, 1, MAX_DRONES)
+    _in_range("--port", args.port, 0, 65535)
+    _in_range("--state-port", args.state_port, 1, 65535)
+    if not (math.isfinite(args.time_scale) and 0 < args.time_scale <= MAX_TIME_SCALE):
+        raise InvalidInputError(f"--time-scale: {args.time_scale!r} must be above 0 and at most {MAX_TIME_SCALE:g}")
+    _in_range("--seed", args.seed, 0, 2**63 - 1)
+    _in_range("--battery", args.battery, 0, 100, " %")
+    if args.duration is not None:
+        _in_range("--duration", args.duration, 0, 1e9, " s")
+    drift, faults = Drift.parse(args.drift), FaultConfig.parse(args.faults)
+    for option, config in (("--drift", drift), ("--faults", faults)):
+        for f in fields(config):
+            value = getattr(config, f.name)
+            if not math.isfinite(value):
+                raise InvalidInputError(f"{option}: {f.name}={value!r} is not a finite number")
+    if args.truth_log:
+        check_output_file(args.truth_log, "--truth-log")
+    return drift, faults
+
+
 def run(args: argparse.Namespace) -> int:
-    try:
-        emu = Emulator(args.drones, base=args.base, port=args.port, state_port=args.state_port,
-                       time_scale=args.time_scale, seed=args.seed, drift=Drift.parse(args.drift),
-                       faults=FaultConfig.parse(args.faults), battery=args.battery)
-        emu.start()
-    except InvalidInputError as exc:
-        print(f"uavplan emulate: {exc}", file=sys.stderr)
-        return 2
+    drift, faults = check_options(args)
+    emu = Emulator(args.drones, base=args.base, port=args.port, state_port=args.state_port,
+                   time_scale=args.time_scale, seed=args.seed, drift=drift, faults=faults, battery=args.battery)
+    emu.start()
     try:
         for i, (ip, port) in enumerate(emu.addresses):
             print(f"drone {i + 1}: {ip}:{port}")
