@@ -14,6 +14,7 @@ from contextlib import contextmanager
 
 import pytest
 
+from tests.cli_harness import assert_clean_rejection
 from uavplan.cli import build_parser, main
 from uavplan.data import path
 from uavplan.errors import InvalidInputError
@@ -208,3 +209,43 @@ def test_ctrl_c_in_a_subprocess_lands_every_airborne_drone(plan_file, tmp_path):
         assert result["kind"] == "result" and result["state"] == "aborted" and result["on_floor"] is True
         sent = [e["command"] for e in ev if e["kind"] == "sent"]
         assert sent[-1] == "land" and len(sent) < len(to_mission(report[k], report.limits, "thesis").commands) + 1
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "nan", "inf", "1.6", "low"])
+def test_a_takeoff_height_out_of_range_is_refused_and_nothing_flies(plan_file, tmp_path, value, loopback_only):
+    """`--takeoff-height 0` flew `up 225` in a 2 m room; now one line and exit 2, not a datagram sent."""
+    out, _ = plan_file
+    events = tmp_path / "events"
+    line = assert_clean_rejection(["fly", out, "--emulate", f"--takeoff-height={value}", "--events", events],
+                                  ["--takeoff-height"], leaves_no=[events])
+    assert "0.5 to 1.5" in line or "not a number" in line
+    assert loopback_only.destinations == set()
+
+
+def test_a_takeoff_height_at_the_ceiling_is_refused(tmp_path, loopback_only):
+    room = tmp_path / "low.json"
+    room.write_text(json.dumps({"format": "uavplan.room", "version": 1, "name": "low", "voxel_size_m": 0.5,
+                                "size_m": [2, 1, 1.5],
+                                "drones": [{"id": 1, "start_cell": [0, 0], "goal_cell": [3, 0]}]}))
+    plan = tmp_path / "plan.json"
+    assert main(["plan", str(room), "--out", str(plan)]) == 0
+    assert main(["fly", str(plan), "--dry-run"]) == 0
+    line = assert_clean_rejection(["fly", plan, "--emulate", "--takeoff-height", "1.5"], ["--takeoff-height"])
+    assert "ceiling" in line and loopback_only.destinations == set()
+
+
+def test_fly_help_states_every_range(capsys):
+    with pytest.raises(SystemExit):
+        main(["fly", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    for needle in ("0.5 to 1.5", "-360 to 360", "0.1 to 100", "0 to 4294967295", "position 0 to 100",
+                   "heading_rate -90 to 90", "rates 0 to 1", "delays 0 to 3600 s"):
+        assert needle in text, needle
+
+
+def test_events_are_written_only_once_the_plan_is_accepted(plan_file, tmp_path):
+    out, _ = plan_file
+    bad = tmp_path / "bad.json"
+    bad.write_text(out.read_text().replace('"descent_m":', '"descent_m":-', 1))
+    events = tmp_path / "new" / "events"
+    assert_clean_rejection(["fly", bad, "--emulate", "--events", events], [str(bad)], leaves_no=[tmp_path / "new"])

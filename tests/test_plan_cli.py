@@ -6,6 +6,7 @@ import json
 
 import pytest
 
+from tests.cli_harness import assert_clean_rejection
 from uavplan.cli import main
 from uavplan.data import data_dir
 from uavplan.errors import MapFormatError
@@ -92,12 +93,45 @@ def test_limits_that_do_not_fit_the_room_give_exit_2(capsys, tmp_path):
     assert "file not found" in capsys.readouterr().err
 
 
-def test_read_plan_checks_the_file(tmp_path):
+def test_read_plan_checks_the_file(tmp_path, capsys):
+    good = tmp_path / "good.json"
+    assert main(["plan", str(ENV / "thesis-1.json"), "--out", str(good)]) == 0
+    capsys.readouterr()
+    data = json.loads(good.read_text())
+    assert read_plan(good)["drones"] == data["drones"]
+    del data["drones"][1]["waypoints_m"]
     f = tmp_path / "plan.json"
-    f.write_text(json.dumps({"format": "uavplan.plan", "version": 1, "room": {}, "limits": {}, "order": [1],
-                             "drones": [{"id": 1, "status": "planned", "route_voxels": []}]}))
-    with pytest.raises(MapFormatError, match="waypoints_m"):
+    f.write_text(json.dumps(data))
+    with pytest.raises(MapFormatError, match=r"plan\.json.*drones\[1\] \(drone 2\).*missing .*'waypoints_m'"):
         read_plan(f)
     f.write_text(json.dumps({"format": "uavplan.plan", "version": 7}))
     with pytest.raises(MapFormatError, match="version"):
         read_plan(f)
+
+
+@pytest.mark.parametrize("strategy", ["sequential", "prioritized", "cbs"])
+def test_the_plan_file_records_its_strategy(tmp_path, capsys, strategy):
+    out_file = tmp_path / "plan.json"
+    assert main(["plan", str(ENV / "thesis-2.json"), "--strategy", strategy, "--out", str(out_file)]) == 0
+    assert json.loads(out_file.read_text())["strategy"] == strategy
+    assert read_plan(out_file)["version"] == 1
+
+
+@pytest.mark.parametrize(("option", "value"), [
+    ("--time-limit", "0"), ("--time-limit", "-5"), ("--time-limit", "nan"), ("--time-limit", "inf"),
+    ("--time-limit", "1e9"), ("--try-orders", "-1"), ("--try-orders", "1e3"), ("--try-orders", "99999999"),
+    ("--seed", "-1"), ("--seed", "1.5"), ("--seed", str(2 ** 32)), ("--connectivity", "7"),
+    ("--connectivity", "six"), ("--connectivity", "nan"),
+])
+def test_numeric_options_out_of_range_are_one_clean_line(tmp_path, option, value):
+    out_file = tmp_path / "plan.json"
+    line = assert_clean_rejection(["plan", ENV / "thesis-1.json", f"{option}={value}", "--out", out_file], [option],
+                                  leaves_no=[out_file])
+    assert repr(value) in line
+
+
+def test_plan_help_states_the_ranges(capsys):
+    with pytest.raises(SystemExit):
+        main(["plan", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "above 0 up to 3600" in text and "0 to 10000" in text and "0 to 4294967295" in text

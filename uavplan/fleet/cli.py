@@ -9,7 +9,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from uavplan.constraints import PRESETS, get_limits
+from uavplan.cli_options import integer_in, number_in, one_of
+from uavplan.constraints import CONNECTIVITIES, PRESETS, get_limits
 from uavplan.errors import InvalidInputError
 from uavplan.fleet.plan_file import plan_to_dict, write_plan
 from uavplan.fleet.planner import plan_fleet
@@ -18,23 +19,31 @@ from uavplan.search.voxel import ENGINES
 from uavplan.world.rooms import Room, compact_json
 
 EXIT_OK, EXIT_INVALID, EXIT_SOME_FAILED = 0, 2, 3
+#: the accepted ranges of the numeric options
+MAX_TIME_LIMIT_S = 3600.0
+MAX_TRY_ORDERS = 10_000
+MAX_SEED = 2 ** 32 - 1
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("room", metavar="ROOM.json", help="room file (format uavplan.room)")
     parser.add_argument("--limits", choices=sorted(PRESETS), default="tello",
                         help="flight limits: the Tello EDU's (default) or the thesis planner's")
-    parser.add_argument("--connectivity", type=int, choices=(6, 18, 26), default=None,
+    parser.add_argument("--connectivity", type=one_of(*CONNECTIVITIES), default=None, metavar="{6,18,26}",
                         help="moves of the search: 6 (axis steps, default of the limits), 18 or 26 (diagonals)")
     parser.add_argument("--strategy", choices=("sequential", "prioritized", "cbs"), default="sequential",
                         help="sequential: the thesis's method (default); prioritized or cbs: plan in space and time")
-    parser.add_argument("--time-limit", type=float, default=10.0, metavar="S",
-                        help="time limit of the cbs search [s] (default 10); then the best plan found")
-    parser.add_argument("--try-orders", type=int, default=None, metavar="N",
-                        help="when some drones fail, try up to N other planning orders (default 0, or 10 when timed)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the random orders (with --try-orders)")
+    parser.add_argument("--time-limit", type=number_in(0, MAX_TIME_LIMIT_S, low_open=True), default=10.0, metavar="S",
+                        help=f"time limit of the cbs search [s], above 0 up to {MAX_TIME_LIMIT_S:g} (default 10); "
+                             "then the best plan found")
+    parser.add_argument("--try-orders", type=integer_in(0, MAX_TRY_ORDERS), default=None, metavar="N",
+                        help=f"when some drones fail, try up to N other planning orders, 0 to {MAX_TRY_ORDERS} "
+                             "(default 0, or 10 when timed)")
+    parser.add_argument("--seed", type=integer_in(0, MAX_SEED), default=0,
+                        help=f"seed of the random orders (with --try-orders), 0 to {MAX_SEED} (default 0)")
     parser.add_argument("--engine", choices=ENGINES, default="kernel", help="compiled kernel or reference A*")
-    parser.add_argument("--out", metavar="plan.json", help="write the plan file (format uavplan.plan, version 1)")
+    parser.add_argument("--out", metavar="plan.json",
+                        help="write the plan file (format uavplan.plan, version 1, with the strategy)")
     parser.add_argument("--json", action="store_true", help="print the plan as JSON instead of the table")
 
 

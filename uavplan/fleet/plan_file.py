@@ -10,6 +10,7 @@
                "shape": [6, 6, 4], "origin_m": [-0.25, -0.25, 0.0]},
       "limits": {"name": "thesis", "takeoff_height_m": 1.0, ...every FlightLimits field...},
       "connectivity": 6,
+      "strategy": "sequential",
       "order": [1, 2, 3, 4],
       "drones": [
         {"id": 1, "status": "planned", "start_cell": [0, 0], "goal_cell": [5, 0],
@@ -23,6 +24,11 @@
                   "total_predicted_time_s": 40.0, "orders_tried": 1},
       "comparison": null
     }
+
+``strategy`` is the planner's (``"sequential"``, ``"prioritized"`` or ``"cbs"``); a file
+without it (written before the field existed) reads as ``"sequential"``. Only a sequential
+plan keeps its separation in space alone: the routes of the timed strategies are apart
+only when flown on their schedules.
 
 Units: metres, seconds; voxels ``(i, j, k)`` with ``k = 0`` touching the floor;
 waypoints in the room's frame (``origin_m`` is the room's lower corner on the floor),
@@ -41,7 +47,6 @@ from uavplan import __version__
 from uavplan.errors import MapFormatError
 from uavplan.fleet.report import PlanReport
 from uavplan.world.rooms import compact_json
-from uavplan.world.voxel_map import check_format, read_json
 
 FORMAT = "uavplan.plan"
 VERSION = 1
@@ -81,6 +86,7 @@ def plan_to_dict(report: PlanReport, room_file: str | Path | None = None) -> dic
                  "origin_m": list(voxel_map.origin)},
         "limits": report.limits.to_dict(),
         "connectivity": report.limits.connectivity,
+        "strategy": str(getattr(report, "strategy", "sequential") or "sequential"),
         "order": list(report.order),
         "drones": drones,
         "summary": {"drones": len(report), "planned": len(report.plans), "failed": len(report.failures),
@@ -95,25 +101,157 @@ def write_plan(report: PlanReport, path: str | Path, room_file: str | Path | Non
     Path(path).write_text(compact_json(plan_to_dict(report, room_file)) + "\n")
 
 
-def read_plan(path: str | Path) -> dict:
-    """Read and check a plan file; errors name the file and the field.
+#: how far a number of the file may lie from the value recomputed from its route [m]
+TOLERANCE_M = 1e-6
 
-    Returns the dict as written (lists, not tuples).
+
+def plan_strategy(data: dict) -> str:
+    """The strategy a plan-file dict was made with (a version-1 file without the field: ``"sequential"``)."""
+    return str(data.get("strategy") or "sequential")
+
+
+def read_plan(path: str | Path) -> dict:
+    """Read and fully check a plan file; every problem is a :class:`MapFormatError` naming the file,
+    the drone and the field.
+
+    Checked: the JSON Schema :data:`uavplan.fleet.plan_schema.PLAN_SCHEMA` (types, required
+    fields, finite numbers in range), the flight limits, drone ids unique as text
+    (``1`` and ``"1"`` are one drone), the planning order, and for every planned drone its
+    route against the room's box and the plan's connectivity (see :func:`check_drone_entry`).
+    Returns the dict as written (lists, not tuples), with ``"strategy"`` filled in.
     """
+    from uavplan.fleet.plan_schema import PLAN_SCHEMA
+    from uavplan.validation import check_schema, read_json_file
+
     source = str(path)
-    data = read_json(path)
-    check_format(data, FORMAT, VERSION, source)
-    for key in ("room", "limits", "drones", "order"):
-        if key not in data:
-            raise MapFormatError("missing", source, key)
-    if not isinstance(data["drones"], list):
-        raise MapFormatError("must be a list", source, "drones")
+    data = read_json_file(path, "plan file")
+    if isinstance(data, dict) and data.get("format") == FORMAT and data.get("version") not in (VERSION, None):
+        raise MapFormatError(f"version {data.get('version')!r} is not supported (this uavplan reads version "
+                             f"{VERSION})", source, "version")
+    try:
+        check_schema(data, PLAN_SCHEMA, None)
+    except MapFormatError as exc:
+        raise MapFormatError(str(exc).split(": ", 1)[-1], source, _with_drone(data, exc.field)) from None
+    data.setdefault("strategy", "sequential")
+    limits = _limits(data, source)
+    if "connectivity" in data and data["connectivity"] != limits.connectivity:
+        raise MapFormatError(f"{data['connectivity']} differs from the limits' connectivity {limits.connectivity}",
+                             source, "connectivity")
+    seen: dict = {}
     for n, d in enumerate(data["drones"]):
-        where = f"drones[{n}]"
-        if not isinstance(d, dict) or "id" not in d or d.get("status") not in ("planned", "failed"):
-            raise MapFormatError('must be an object with an id and a status "planned" or "failed"', source, where)
-        needed = PLANNED_FIELDS if d["status"] == "planned" else ("reason", "message")
-        for key in needed:
-            if key not in d:
-                raise MapFormatError("missing", source, f"{where}.{key}")
+        key = str(d["id"])
+        if key in seen:
+            m = seen[key]
+            raise MapFormatError(f"drone id {d['id']!r} is the same drone as drones[{m}].id "
+                                 f"{data['drones'][m]['id']!r} (ids are compared as text)", source, f"drones[{n}].id")
+        seen[key] = n
+    ordered: set = set()
+    for n, k in enumerate(data["order"]):
+        if str(k) not in seen:
+            raise MapFormatError(f"drone {k!r} is not among the plan's drones", source, f"order[{n}]")
+        if str(k) in ordered:
+            raise MapFormatError(f"drone {k!r} appears twice", source, f"order[{n}]")
+        ordered.add(str(k))
+    room = data["room"]
+    for n, d in enumerate(data["drones"]):
+        if d["status"] == "planned":
+            check_drone_entry(d, room, limits, source, f"drones[{n}]")
     return data
+
+
+def _with_drone(data: object, field: str | None) -> str | None:
+    """``drones[2].x`` -> ``drones[2] (drone 7).x`` when drone 2's id can be read."""
+    if not field or not field.startswith("drones[") or not isinstance(data, dict):
+        return field
+    head, _, rest = field.partition("]")
+    try:
+        d = data["drones"][int(head[len("drones["):])]
+        key = d["id"]
+    except (KeyError, IndexError, TypeError, ValueError):
+        return field
+    if isinstance(key, bool) or not isinstance(key, int | str) or len(str(key)) > 64:
+        return field
+    return f"{head}] (drone {key!r}){rest}"
+
+
+def _limits(data: dict, source: str):
+    from uavplan.constraints import FlightLimits
+    from uavplan.errors import InvalidInputError
+
+    try:
+        limits = FlightLimits.from_dict(dict(data["limits"]), "limits")
+        room = data["room"]
+        limits.layers(float(room["voxel_size_m"]), int(room["shape"][2]))
+    except InvalidInputError as exc:
+        raise MapFormatError(str(exc), source, "limits") from None
+    return limits
+
+
+class _Frame:
+    """The room's frame without its occupancy: enough for voxel centres."""
+
+    def __init__(self, room: dict) -> None:
+        self.voxel_size = float(room["voxel_size_m"])
+        self.origin = tuple(float(c) for c in room["origin_m"])
+        self.shape = tuple(int(n) for n in room["shape"])
+
+    def centers(self, indices):
+        import numpy as np
+
+        return np.asarray(self.origin) + (np.asarray(indices, dtype=float) + 0.5) * self.voxel_size
+
+    def layer_height(self, k: int) -> float:
+        return (k + 0.5) * self.voxel_size
+
+
+def check_drone_entry(d: dict, room: dict, limits, source: str, where: str) -> None:
+    """Check one planned drone of a schema-valid plan file against the room's box and the limits.
+
+    Every voxel inside the room's ``shape``; each step a move of ``limits.connectivity``
+    (one voxel along up to 1, 2 or 3 axes); the route starts on the floor of
+    ``start_cell`` and ends on the floor of ``goal_cell``; ``waypoints_m`` are the route's
+    merged voxel centres (the pads on the floor); ``moves``, ``length_m``,
+    ``node_count_length_m``, ``climb_m``, ``descent_m`` and ``cruise_m`` are the route's.
+    """
+    from uavplan.fleet.waypoints import polyline_length, route_waypoints
+
+    label = f"{where} (drone {d['id']!r})"
+    frame = _Frame(room)
+    route = [tuple(v) for v in d["route_voxels"]]
+    if len(route) < 2:
+        raise MapFormatError(f"a route needs at least two voxels, got {len(route)}", source, f"{label}.route_voxels")
+    for n, p in enumerate(route):
+        if not all(0 <= c < s for c, s in zip(p, frame.shape)):
+            raise MapFormatError(f"voxel {list(p)} is outside the room of shape {list(frame.shape)}", source,
+                                 f"{label}.route_voxels[{n}]")
+    max_axes = {6: 1, 18: 2, 26: 3}[limits.connectivity]
+    for n, (a, b) in enumerate(zip(route, route[1:])):
+        step = [y - x for x, y in zip(a, b)]
+        moved = sum(1 for c in step if c)
+        if not all(c in (-1, 0, 1) for c in step) or moved == 0 or moved > max_axes:
+            raise MapFormatError(f"voxels {list(a)} and {list(b)} are not neighbours under "
+                                 f"{limits.connectivity}-connected moves (the route is not continuous)", source,
+                                 f"{label}.route_voxels[{n + 1}]")
+    start, goal = tuple(d["start_cell"]), tuple(d["goal_cell"])
+    if route[0] != (*start, 0):
+        raise MapFormatError(f"the route starts at {list(route[0])}, not on the start pad {list(start)} "
+                             "(layer 0)", source, f"{label}.start_cell")
+    if route[-1] != (*goal, 0):
+        raise MapFormatError(f"the route ends at {list(route[-1])}, not on the goal pad {list(goal)} "
+                             "(layer 0)", source, f"{label}.goal_cell")
+    expected = route_waypoints(route, frame)
+    got = d["waypoints_m"]
+    if len(got) != len(expected) or any(abs(a - b) > TOLERANCE_M for p, q in zip(got, expected)
+                                        for a, b in zip(p, q)):
+        raise MapFormatError(f"the waypoints are not the route's voxel centres (expected {len(expected)} points "
+                             f"from {list(expected[0])} to {list(expected[-1])})", source, f"{label}.waypoints_m")
+    band = limits.layers(frame.voxel_size, frame.shape[2])
+    length = polyline_length(expected)
+    climb = frame.layer_height(band.takeoff_layer)
+    descent = frame.layer_height(band.landing_layer)
+    if d["moves"] != len(route) - 1:
+        raise MapFormatError(f"{d['moves']} is not the route's {len(route) - 1} voxel steps", source, f"{label}.moves")
+    for key, value in (("length_m", length), ("node_count_length_m", len(route) * frame.voxel_size),
+                       ("climb_m", climb), ("descent_m", descent), ("cruise_m", length - climb - descent)):
+        if abs(d[key] - value) > TOLERANCE_M:
+            raise MapFormatError(f"{d[key]!r} is not the route's {round(value, 9):g} m", source, f"{label}.{key}")

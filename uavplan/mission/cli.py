@@ -21,14 +21,19 @@ or did not finish, 130 interrupted (every airborne drone was landed first).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import ipaddress
 import json
+import math
+import os
 import sys
 import threading
 from collections.abc import Callable
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
+from uavplan.cli_options import integer_in, number_in
 from uavplan.errors import InvalidInputError
 from uavplan.mission.events import Event
 from uavplan.mission.executor import RecoveryPolicy
@@ -43,6 +48,49 @@ from uavplan.tello.envelope import FlightEnvelope
 EXIT_OK, EXIT_INVALID, EXIT_SOME_FAILED, EXIT_INTERRUPTED = 0, 2, 3, 130
 #: Table II of the thesis: drone n at 192.168.100.(10 + n)
 ID_OFFSET = 10
+
+
+#: accepted ranges of the numeric options (closed intervals) and of the --drift / --faults values
+TAKEOFF_RANGE_M = (0.5, 1.5)
+HEADING_RANGE_DEG = (-360.0, 360.0)
+TIME_SCALE_RANGE = (0.1, 100.0)
+SEED_RANGE = (0, 2 ** 32 - 1)
+DRIFT_RANGES = {"position": (0.0, 100.0), "vertical": (0.0, 100.0), "heading": (0.0, 90.0),
+                "heading_rate": (-90.0, 90.0), "scale": (0.0, 1.0)}
+FAULT_DELAY_RANGE_S = (0.0, 3600.0)
+
+
+def _check_options(values: Any, ranges: Callable[[str], tuple[float, float]]) -> None:
+    for f in dataclasses.fields(values):
+        value = getattr(values, f.name)
+        low, high = ranges(f.name)
+        if not math.isfinite(value) or not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{f.name}={value:g} is outside the accepted range {low:g} to {high:g}")
+
+
+def drift_option(text: str) -> Any:
+    """``--drift K=V,…`` as a :class:`~uavplan.tello.emulator.Drift` with every value finite and in range."""
+    from uavplan.tello.emulator import Drift
+
+    try:
+        drift = Drift.parse(text)
+    except InvalidInputError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("--drift: ")) from None
+    _check_options(drift, DRIFT_RANGES.__getitem__)
+    return drift
+
+
+def faults_option(text: str) -> Any:
+    """``--faults K=V,…`` as a :class:`~uavplan.tello.emulator.FaultConfig`: rates in [0, 1], delays in range."""
+    from uavplan.tello.emulator import FaultConfig
+    from uavplan.tello.emulator.faults import FAULT_KINDS
+
+    try:
+        faults = FaultConfig.parse(text)
+    except InvalidInputError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("--faults: ")) from None
+    _check_options(faults, lambda name: (0.0, 1.0) if name in FAULT_KINDS else FAULT_DELAY_RANGE_S)
+    return faults
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -60,18 +108,53 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="parallel: each drone at its own pace (the thesis); barrier: step by step together")
     parser.add_argument("--abort-all", action="store_true", help="land every drone as soon as one fails")
     parser.add_argument("--drones", metavar="ID,…", help="fly only these drones of the plan")
-    parser.add_argument("--takeoff-height", type=float, default=None, metavar="M",
-                        help="where `takeoff` leaves the drone [m] (default: a Tello's 0.8 m)")
-    parser.add_argument("--heading", type=float, default=0.0, metavar="DEG",
-                        help="the drones' heading on their pads [degrees clockwise, 0 = facing +x]")
-    parser.add_argument("--events", metavar="DIR", help="write each drone's event log to DIR/drone-<id>.jsonl")
+    parser.add_argument("--room", metavar="ROOM.json",
+                        help="the room file to check the plan against (default: the one the plan names)")
+    lo, hi = TAKEOFF_RANGE_M
+    parser.add_argument("--takeoff-height", type=number_in(lo, hi), default=None, metavar="M",
+                        help=f"where `takeoff` leaves the drone [m], {lo:g} to {hi:g} and below the room's ceiling "
+                             "(default: a Tello's 0.8 m)")
+    lo, hi = HEADING_RANGE_DEG
+    parser.add_argument("--heading", type=number_in(lo, hi), default=0.0, metavar="DEG",
+                        help=f"the drones' heading on their pads [degrees clockwise, 0 = facing +x], {lo:g} to {hi:g}")
+    parser.add_argument("--events", metavar="DIR",
+                        help="write each drone's event log to DIR/drone-<id>.jsonl (DIR is made when the flight "
+                             "starts; it must not be a file)")
     parser.add_argument("--quiet", action="store_true", help="no live lines, only the summary")
     emu = parser.add_argument_group("emulator (with --emulate)")
-    emu.add_argument("--time-scale", type=float, default=10.0, help="emulated seconds per wall second (10)")
-    emu.add_argument("--seed", type=int, default=0, help="seed of the emulator's noise, drift and faults")
-    emu.add_argument("--drift", default="", metavar="K=V,…",
-                     help="drift of the true pose, e.g. position=1,heading=0.2 (default none: exact)")
-    emu.add_argument("--faults", default="", metavar="K=V,…", help="fault rates, e.g. reply_loss=0.05,late=0.02")
+    lo, hi = TIME_SCALE_RANGE
+    emu.add_argument("--time-scale", type=number_in(lo, hi), default=10.0,
+                     help=f"emulated seconds per wall second, {lo:g} to {hi:g} (10)")
+    emu.add_argument("--seed", type=integer_in(*SEED_RANGE), default=0,
+                     help=f"seed of the emulator's noise, drift and faults, {SEED_RANGE[0]} to {SEED_RANGE[1]} (0)")
+    ranges = ", ".join(f"{k} {lo:g} to {hi:g}" for k, (lo, hi) in DRIFT_RANGES.items())
+    emu.add_argument("--drift", type=drift_option, default="", metavar="K=V,…",
+                     help="drift of the true pose, e.g. position=1,heading=0.2 (default none: exact); "
+                          f"{ranges} [cm/√s, degrees/√s, degrees/s, relative]")
+    lo, hi = FAULT_DELAY_RANGE_S
+    emu.add_argument("--faults", type=faults_option, default="", metavar="K=V,…",
+                     help=f"fault rates, e.g. reply_loss=0.05,late=0.02; rates 0 to 1, delays {lo:g} to {hi:g} s")
+
+
+def check_events_dir(text: str) -> Path:
+    """The ``--events`` folder, checked before anything flies (nothing is made here).
+
+    Refused: an existing path that is not a folder, a path below a file, a folder that
+    cannot be written to, each naming ``--events``.
+    """
+    p = Path(text)
+    if p.exists() and not p.is_dir():
+        raise InvalidInputError(f"--events: {text} exists and is not a folder")
+    probe = p
+    while not probe.exists():
+        if probe.parent == probe:
+            break
+        probe = probe.parent
+    if probe.exists() and not probe.is_dir():
+        raise InvalidInputError(f"--events: {text} lies below {probe}, which is a file, not a folder")
+    if probe.exists() and not os.access(probe, os.W_OK | os.X_OK):
+        raise InvalidInputError(f"--events: cannot write in {probe}")
+    return p
 
 
 # ------------------------------------------------------------------ hosts
@@ -168,10 +251,20 @@ def run(args: argparse.Namespace, client_factory: Callable | None = None) -> int
     """Run ``uavplan fly``; ``client_factory(hosts)`` (a context manager yielding ``(None, clients)``)
     replaces the real-drone clients in tests."""
     try:
-        plan = FlightPlan.load(args.plan)
+        plan = FlightPlan.load(args.plan, room_file=args.room)
+        if plan.strategy != "sequential":
+            raise InvalidInputError(
+                f"file {args.plan}: field 'strategy': a {plan.strategy} plan keeps its drones apart only on its "
+                "schedule, which `uavplan fly` cannot fly yet; plan with --strategy sequential")
         chosen = _selected(plan, args.drones)
         envelope = FlightEnvelope()
         takeoff = args.takeoff_height if args.takeoff_height is not None else envelope.takeoff_height / 100.0
+        ceiling = plan.geofence.upper[2] - plan.geofence.lower[2]
+        if takeoff >= ceiling:
+            raise InvalidInputError(f"--takeoff-height: {takeoff:g} m is not below the room's ceiling "
+                                    f"({ceiling:g} m above the floor)")
+        if args.events and not args.dry_run:
+            check_events_dir(args.events)
         timing = DEFAULT_TIMING.at_time_scale(args.time_scale) if args.emulate else DEFAULT_TIMING
         missions, problems = {}, {}
         for k in chosen:
@@ -203,13 +296,7 @@ def run(args: argparse.Namespace, client_factory: Callable | None = None) -> int
     for note in dict.fromkeys(n for m in missions.values() for n in m.notes):
         print(f"note: {note}")
     if args.emulate:
-        from uavplan.tello.emulator import Drift, FaultConfig
-
-        try:
-            drift, faults = Drift.parse(args.drift), FaultConfig.parse(args.faults)
-        except InvalidInputError as exc:
-            print(f"uavplan fly: error: {exc}", file=sys.stderr)
-            return EXIT_INVALID
+        drift, faults = _as_option(args.drift, drift_option), _as_option(args.faults, faults_option)
         fleet = emulated_fleet(missions, time_scale=args.time_scale, seed=args.seed, drift=drift, faults=faults)
     else:
         fleet = (client_factory or real_drones)(hosts)
@@ -233,6 +320,11 @@ def run(args: argparse.Namespace, client_factory: Callable | None = None) -> int
         print(f"uavplan fly: error during the flight: {type(result.error).__name__}: {result.error}", file=sys.stderr)
         return EXIT_SOME_FAILED
     return EXIT_OK if result.all_landed and not problems else EXIT_SOME_FAILED
+
+
+def _as_option(value: Any, parse: Callable[[str], Any]) -> Any:
+    """An option's parsed value (``run`` may be given a namespace whose text was not parsed)."""
+    return parse(value) if isinstance(value, str) else value
 
 
 def _print_dry_run(plan: FlightPlan, missions: dict, problems: dict, hosts: dict | None, as_json: bool) -> None:

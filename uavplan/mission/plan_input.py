@@ -16,13 +16,14 @@ geofence.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from uavplan.constraints import FlightLimits
-from uavplan.errors import MapFormatError
-from uavplan.fleet.plan_file import read_plan
+from uavplan.errors import InvalidInputError, MapFormatError
+from uavplan.fleet.plan_file import plan_strategy, read_plan
 from uavplan.fleet.report import DroneFailure, DronePlan, PlanReport, Reason
 from uavplan.mission.geofence import Geofence
 
@@ -42,6 +43,9 @@ class FlightPlan:
     source : str
         The plan file, or ``"plan report"``.
     room_name : str
+    strategy : str
+        The planner's strategy: ``"sequential"`` routes are apart in space; the routes of
+        ``"prioritized"`` and ``"cbs"`` are apart only on their schedules.
     """
 
     drones: dict
@@ -49,6 +53,7 @@ class FlightPlan:
     geofence: Geofence
     source: str = "plan report"
     room_name: str = ""
+    strategy: str = "sequential"
 
     @property
     def plans(self) -> dict:
@@ -64,11 +69,20 @@ class FlightPlan:
         if report.voxel_map is None:
             raise MapFormatError("the plan report carries no room (voxel_map); cannot make the geofence")
         return cls(dict(report.results), report.limits, Geofence.from_voxel_map(report.voxel_map),
-                   room_name=report.room_name)
+                   room_name=report.room_name, strategy=str(getattr(report, "strategy", "sequential")))
 
     @classmethod
-    def load(cls, path: str | Path) -> FlightPlan:
-        """Read a plan file (format ``uavplan.plan``); errors name the file and the field."""
+    def load(cls, path: str | Path, room_file: str | Path | None = None) -> FlightPlan:
+        """Read a plan file (format ``uavplan.plan``) and check every route before anything flies.
+
+        :func:`~uavplan.fleet.plan_file.read_plan` checks the file itself; then the room is
+        read (``room_file``, else the plan's ``room.file``, as written or next to the plan
+        file), its digest compared with the plan's ``room.sha256``, its box and the drones'
+        pads compared with the plan's, and every route re-checked against the room and the
+        plan's limits with :func:`uavplan.search.check.check_route` (and, for a sequential
+        plan, the separation of every pair of routes). Every error is an
+        :class:`~uavplan.errors.InvalidInputError` naming the file, the drone and the field.
+        """
         source = str(path)
         data = read_plan(path)
         limits = FlightLimits.from_dict(dict(data["limits"]), f"{source}: field 'limits'")
@@ -76,11 +90,76 @@ class FlightPlan:
         drones: dict = {}
         for n, d in enumerate(data["drones"]):
             where = f"drones[{n}]"
-            key = d["id"]
-            if key in drones:
-                raise MapFormatError(f"drone id {key!r} appears twice", source, f"{where}.id")
-            drones[key] = drone_from_dict(d, source, where, int(data.get("connectivity") or 6))
-        return cls(drones, limits, geofence, source, str(data["room"].get("name") or ""))
+            drones[d["id"]] = drone_from_dict(d, source, where, limits.connectivity)
+        plan = cls(drones, limits, geofence, source, str(data["room"].get("name") or ""), plan_strategy(data))
+        check_against_room(plan, data, source, path, room_file)
+        return plan
+
+
+def _room_path(data: dict, plan_path: str | Path, room_file: str | Path | None, source: str) -> tuple[Path, str]:
+    """The room file to check the plan against, and the field (or option) that named it."""
+    if room_file is not None:
+        p = Path(room_file)
+        if not p.is_file():
+            raise InvalidInputError(f"--room: room file {p} not found (or not a file)")
+        return p, "--room"
+    named = data["room"].get("file")
+    if not named:
+        raise MapFormatError("the plan names no room file, so its routes cannot be checked against the room; "
+                             "give the room with --room ROOM.json", source, "room.file")
+    for p in (Path(named), Path(plan_path).parent / named):
+        if p.is_file():
+            return p, "room.file"
+    raise MapFormatError(f"the room file {named} is not found (nor next to the plan file), so the routes cannot be "
+                         "checked; give it with --room ROOM.json", source, "room.file")
+
+
+def check_against_room(plan: FlightPlan, data: dict, source: str, plan_path: str | Path,
+                       room_file: str | Path | None = None) -> None:
+    """Check a read plan file against its room (see :meth:`FlightPlan.load`)."""
+    from uavplan.search.check import check_route, separation_problems
+    from uavplan.world.rooms import Room
+
+    room_path, named_by = _room_path(data, plan_path, room_file, source)
+    sha = data["room"].get("sha256")
+    if sha is not None:
+        actual = hashlib.sha256(room_path.read_bytes()).hexdigest()
+        if actual != sha:
+            raise MapFormatError(f"the room file {room_path} (from {named_by}) has sha256 {actual[:12]}…, not the "
+                                 f"plan's {sha[:12]}…: the room changed after planning; plan again", source,
+                                 "room.sha256")
+    try:
+        room = Room.load(room_path)
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"file {source}: field 'room.file': {exc}") from None
+    vm, stored = room.voxel_map, data["room"]
+    same = (list(vm.shape) == list(stored["shape"]) and abs(vm.voxel_size - stored["voxel_size_m"]) <= 1e-9
+            and all(abs(a - b) <= 1e-9 for a, b in zip(vm.origin, stored["origin_m"])))
+    if not same:
+        raise MapFormatError(f"the room file {room_path} has shape {list(vm.shape)}, voxel {vm.voxel_size} m and "
+                             f"origin {list(vm.origin)}, not the plan's {stored['shape']}, {stored['voxel_size_m']} m "
+                             f"and {stored['origin_m']}", source, "room")
+    pads = {str(t.id): t for t in room.drones}
+    index = {str(d["id"]): n for n, d in enumerate(data["drones"])}
+    for key, d in plan.drones.items():
+        label = f"drones[{index[str(key)]}] (drone {key!r})"
+        if not d.ok:  # not flown: its pads may lie anywhere (the reason it failed)
+            continue
+        task = pads.get(str(key))
+        if task is None:
+            raise MapFormatError(f"drone {key!r} is not a drone of the room file {room_path}", source, f"{label}.id")
+        for field, mine, theirs in (("start_cell", d.start_cell, task.start_cell),
+                                    ("goal_cell", d.goal_cell, task.goal_cell)):
+            if tuple(mine) != tuple(theirs):
+                raise MapFormatError(f"{list(mine)} is not the drone's pad {list(theirs)} in the room file "
+                                     f"{room_path}", source, f"{label}.{field}")
+        problems = check_route(d.route, vm, plan.limits, d.start_cell, d.goal_cell)
+        if problems:
+            raise MapFormatError(f"the route fails the room's check: {problems[0]}", source, f"{label}.route_voxels")
+    if plan.strategy == "sequential":
+        close = separation_problems({k: d.route for k, d in plan.plans.items()}, vm.voxel_size, plan.limits)
+        if close:
+            raise MapFormatError(f"the routes are not separated: {close[0]}", source, "drones")
 
 
 def _cell(value: Any, source: str, field: str) -> tuple[int, int]:
