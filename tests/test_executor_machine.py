@@ -46,13 +46,18 @@ def test_every_state_that_can_fly_can_be_aborted_into_a_landing():
 
 def test_a_motion_is_never_resent_without_looking_at_the_state_stream():
     """Every way back into `executing` after a failed reply goes through `checking`, whose triggers
-    are verdicts of the state stream (or the re-send of a command that moves nothing)."""
+    are verdicts of the state stream (or the re-send of a command that moves nothing); an `ok` that
+    may be an earlier command's goes to `checking` too, not to `airborne`."""
     back = [t for t in TRANSITIONS if t.target is DroneState.EXECUTING and t.source is not DroneState.IDLE
             and t.source not in (DroneState.SDK_MODE, DroneState.AIRBORNE)]
     assert {t.source for t in back} == {DroneState.CHECKING}
     assert {t.trigger for t in back} == {"state: not flown, re-issue", "re-send (moves nothing)"}
     failed = [t for t in TRANSITIONS if t.source is DroneState.EXECUTING and t.target is DroneState.CHECKING]
-    assert [t.trigger for t in failed] == ["error or timeout"]
+    assert [t.trigger for t in failed] == ["error or timeout", "ok, maybe an earlier command's"]
+    # out of `checking`, only a full-window "not flown" re-issues; a gap lands, a window not over waits
+    out = {t.trigger: t.target for t in TRANSITIONS if t.source is DroneState.CHECKING}
+    assert out["state: gap in the window, unknown: land"] is DroneState.LANDING
+    assert out["state: window not over, wait"] is DroneState.HOLDING
 
 
 def test_the_figure_is_drawn_from_the_table():

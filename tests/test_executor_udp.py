@@ -16,8 +16,9 @@ import pytest
 from uavplan.data import path
 from uavplan.fleet import plan_fleet
 from uavplan.mission import DEFAULT_TIMING, Geofence, to_mission
-from uavplan.mission.executor import TRANSITIONS, DroneState
+from uavplan.mission.executor import TRANSITIONS, DroneState, RecoveryPolicy
 from uavplan.mission.fleet_run import emulated_fleet, fly_fleet
+from uavplan.mission.replay import replay
 from uavplan.tello.emulator import Drift, FaultConfig
 from uavplan.tello.protocol import parse_command
 from uavplan.tello.testing import loopback_session
@@ -168,6 +169,45 @@ def test_a_lost_reply_is_judged_from_the_state_and_never_resent(step):
     assert end_pose(emu, host)[:3] == pytest.approx(goal_pad(2, FAULTED), abs=0.01)
 
 
+def test_a_motion_flown_unseen_in_a_state_gap_is_never_flown_again():
+    """Room 3, drone 3, compact style: the reply of `forward 100` is lost and the state stream stops for
+    4 s while the drone flies it. Velocities integrated across the gap read "+0 cm"; that must not
+    count as "did not move". `forward 100` is received once; the drone lands early (failed) where
+    the one flight took it, or finishes on its pad: never a success off the pad."""
+    missions = missions_for(3, "compact")
+    drone = 3
+    step = missions[drone].commands.index("forward 100")
+    with emulated_fleet(missions, time_scale=TS, keepalive=False) as (emu, clients):
+        host = clients[drone].host
+        armed = []
+
+        def inject(event):
+            if event.drone == drone and event.kind == "sent" and event.step == step and not armed:
+                armed.append(event)
+                emu.inject(host, "reply_loss")
+                emu.pause_state(host, 4.0)
+
+        result = fly_fleet(missions, clients, on_event=inject)
+        assert armed and emu.errors == []
+        r = result[drone]
+        assert motions(emu, host).count("forward 100") == 1 and r.reissued == ()
+        x, y, z, airborne = end_pose(emu, host)
+        assert z == 0.0 and not airborne
+        if r.state is DroneState.LANDED:
+            assert (x, y) == pytest.approx(goal_pad(3, drone)[:2], abs=0.01)
+        else:
+            assert r.state is DroneState.FAILED and r.steps_done == step
+            m = missions[drone]
+            flown_once = replay(m.commands[:step + 1], m.start_m, m.heading_deg).end.position
+            assert (x, y) == pytest.approx(flown_once[:2], abs=0.01)
+            assert (x, y) != pytest.approx(goal_pad(3, drone)[:2], abs=0.25)
+        for k in missions:
+            if k != drone:
+                assert result[k].state is DroneState.LANDED
+                assert end_pose(emu, clients[k].host)[:3] == pytest.approx(goal_pad(3, k), abs=0.01)
+        check_transitions(result)
+
+
 def test_a_late_reply_is_not_credited_to_the_next_command():
     mission, r, events, emu, host = fly_with_fault("late", 4)
     assert r.state is DroneState.LANDED and r.recovered == (4,)
@@ -222,12 +262,14 @@ def test_abort_all_lands_everyone_when_one_drone_fails():
     with emulated_fleet(missions, time_scale=TS, keepalive=False) as (emu, clients):
         armed = []
 
-        def refuse(event):  # drone 2 refuses its first move twice: it lands, failed, early in the flight
-            if event.drone == 2 and event.kind == "sent" and event.step == 4 and not armed:
+        # drone 2's take-off is refused and, with no re-issue allowed, it fails on the ground once the
+        # take-off's window is over (8.4 s), while the others fly (their missions take 17.6 s)
+        def refuse(event):
+            if event.drone == 2 and event.kind == "sent" and event.step == 2 and not armed:
                 armed.append(event)
-                emu.inject(clients[2].host, "not_joystick", 2)
+                emu.inject(clients[2].host, "no_imu")
 
-        result = fly_fleet(missions, clients, on_event=refuse, abort_all=True)
+        result = fly_fleet(missions, clients, on_event=refuse, abort_all=True, policy=RecoveryPolicy(max_reissue=0))
         assert result[2].state is DroneState.FAILED
         for k in (1, 3, 4):
             assert result[k].state in (DroneState.ABORTED, DroneState.LANDED)

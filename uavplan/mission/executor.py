@@ -14,8 +14,8 @@ the state stream), ``holding`` (still moving: waiting for it to stop before judg
 Ctrl-C, an exception, or another drone's failure with ``abort_all``), ``failed`` (the
 route could not be flown; landed by the policy where the drone still answered).
 
-The policy after an error reply or a timeout (never a blind re-send of a motion)
-------------------------------------------------------------------------------------
+The policy after an error reply, a timeout or an unconfirmed ``ok`` (never a blind re-send of a motion)
+-------------------------------------------------------------------------------------------------------
 The executor reads the state lines received since the command was sent
 (:func:`uavplan.mission.assess.assess`) and, by the verdict:
 
@@ -24,10 +24,15 @@ The executor reads the state lines received since the command was sent
                the client credits a late reply to the command it answers, never to the next)
 ``moving``     **hold**: wait until the state shows it stopped (at most the step's expected
                time plus ``hold_margin_s``), then judge again; still moving: **land**
-``not_flown``  **re-issue**, once (``max_reissue``): the state proves the drone did not move
-               (it answered ``error Not joystick``, or the command or its reply was lost
-               before it started), so sending it again cannot fly it twice; a second
-               failure: **land**
+``not_flown``  **re-issue**, once (``max_reissue``): state lines with no gap longer than the
+               bound cover the step's whole window (from sending until its longest possible
+               duration, the reply timeout, has passed) and show no motion (it answered
+               ``error Not joystick``, or the command was lost), so sending it again cannot
+               fly it twice; a second failure: **land**
+``unknown``    the lines do not cover the window, so "did not move" cannot be concluded:
+               while the window is not over and no gap has been seen, **hold** (wait for
+               it to end, then judge again); once a gap lies in the window, **land**.
+               Never a re-send
 ``partial``    **land**: it moved part of the step; the rest is not known to the 20 cm a
                move needs, so the route is not finished
 ``silent``     **land**: no fresh state (the drone stops answering); ``land`` is sent (the
@@ -35,12 +40,27 @@ The executor reads the state lines received since the command was sent
                ``failed`` (a Tello lands by itself 15 s after its last command)
 =============  ============================================================================
 
+The window rule: "did not move" is concluded only from state lines that cover the whole
+time the motion could have taken, from sending it until its longest possible duration
+(``expected_s × timeout_factor + timeout_margin_s``) has passed, with no gap between
+consecutive lines longer than :meth:`Tolerances.gap_bound_s
+<uavplan.mission.assess.Tolerances.gap_bound_s>` (3 × the 0.1 s state period, in emulated
+seconds, so 0.3 / ``time_scale`` wall seconds, never under 50 ms of wall time). Velocities
+are never integrated across a gap. An error reply does not shorten the window: a re-issue
+waits until it is over.
+
+A reply that may belong to an earlier command does not count as a motion's success: an
+``ok`` the client marks ``unconfirmed`` (it came while an earlier reply could still be in
+flight) is judged like a timeout, by the state: ``done`` continues, ``moving`` and a
+pending ``unknown`` hold, anything else lands; it is never re-sent.
+
 Refusals that say the command itself is wrong (``out of range``, ``unknown command``) are
 never re-issued: land. ``error Motor stop`` means it is on the floor: failed, nothing to
 land. ``error Auto land``: it is landing by itself: wait for the floor. Commands that move
 nothing (``command``, ``speed``) are simply sent again (up to ``control_attempts``).
 ``land`` may be sent again while the state shows the drone in the air (landing twice is
-safe). ``takeoff`` is re-issued only when the state shows the drone still on the floor.
+safe). ``takeoff`` is re-issued only when the state covering its window shows the drone
+still on the floor.
 
 Examples
 --------
@@ -58,7 +78,7 @@ from enum import StrEnum
 from typing import Any
 
 from uavplan.errors import UavplanError
-from uavplan.mission.assess import Assessment, Tolerances, Verdict, assess, on_floor
+from uavplan.mission.assess import Assessment, Tolerances, Verdict, assess, longest_s, on_floor
 from uavplan.mission.events import DroneEventWriter
 from uavplan.mission.mission import Mission, MissionStep
 from uavplan.tello.outcome import CommandOutcome, DroppedReply
@@ -98,10 +118,14 @@ SEND = "send step"
 OK_GROUND = "ok (on the ground)"
 OK_FLYING = "ok (flying)"
 FAILED_REPLY = "error or timeout"
+UNCONFIRMED = "ok, maybe an earlier command's"
 SEND_LAND = "send land (last step)"
 ABORT = "abort"
 DONE = "state: step done (reply lost or late)"
 HOLD = "state: still moving"
+WAIT = "state: window not over, wait"
+WINDOW_OVER = "state: window over"
+GAP = "state: gap in the window, unknown: land"
 REISSUE = "state: not flown, re-issue"
 RESEND = "re-send (moves nothing)"
 LAND_POLICY = "partial, unknown or re-issued: land"
@@ -122,6 +146,7 @@ TRANSITIONS: tuple[Transition, ...] = (
     Transition(S.EXECUTING, OK_GROUND, S.SDK_MODE),
     Transition(S.EXECUTING, OK_FLYING, S.AIRBORNE),
     Transition(S.EXECUTING, FAILED_REPLY, S.CHECKING),
+    Transition(S.EXECUTING, UNCONFIRMED, S.CHECKING),
     Transition(S.SDK_MODE, SEND, S.EXECUTING),
     Transition(S.SDK_MODE, ABORT, S.ABORTED),
     Transition(S.AIRBORNE, SEND, S.EXECUTING),
@@ -130,6 +155,8 @@ TRANSITIONS: tuple[Transition, ...] = (
     Transition(S.CHECKING, DONE, S.AIRBORNE),
     Transition(S.CHECKING, HOLD, S.HOLDING),
     Transition(S.CHECKING, REISSUE, S.EXECUTING),
+    Transition(S.CHECKING, WAIT, S.HOLDING),
+    Transition(S.CHECKING, GAP, S.LANDING),
     Transition(S.CHECKING, RESEND, S.EXECUTING),
     Transition(S.CHECKING, LAND_POLICY, S.LANDING),
     Transition(S.CHECKING, SILENT, S.LANDING),
@@ -137,6 +164,7 @@ TRANSITIONS: tuple[Transition, ...] = (
     Transition(S.CHECKING, GROUNDED, S.FAILED),
     Transition(S.CHECKING, ABORT, S.LANDING),
     Transition(S.HOLDING, STOPPED, S.CHECKING),
+    Transition(S.HOLDING, WINDOW_OVER, S.CHECKING),
     Transition(S.HOLDING, HOLD_TIMEOUT, S.LANDING),
     Transition(S.HOLDING, ABORT, S.LANDING),
     Transition(S.LANDING, ON_FLOOR_DONE, S.LANDED),
@@ -165,9 +193,10 @@ class RecoveryPolicy:
     timeout_factor, timeout_margin_s : float
         A step's reply is awaited ``expected × factor + margin`` emulated seconds (plus the
         client's wall-clock slack). Kept tight on purpose: after a lost reply the drone
-        hovers without a command, and a Tello lands by itself after 15 s of that.
+        hovers without a command, and a Tello lands by itself after 15 s of that. The same
+        time is the step's longest possible duration: its window (:meth:`window_s`).
     max_reissue : int
-        Re-issues of a step the state proved not flown (per step).
+        Re-issues of a step the state proved not flown over its whole window (per step).
     control_attempts : int
         Attempts of a command that moves nothing (``command``, ``speed``).
     hold_margin_s : float
@@ -187,6 +216,10 @@ class RecoveryPolicy:
     state_wait_s: float = 2.0
     stale_s: float = 1.0
     tolerances: Tolerances = field(default_factory=Tolerances)
+
+    def window_s(self, step: MissionStep) -> float:
+        """The longest time ``step`` can take from sending it, its reply timeout [emulated s]."""
+        return longest_s(step, self.timeout_factor, self.timeout_margin_s)
 
 
 @dataclass(frozen=True)
@@ -300,9 +333,7 @@ class DroneExecutor:
     # ------------------------------------------------------------ sending
     def _send(self, step: MissionStep) -> CommandOutcome:
         self.log.emit("sent", step.index, command=step.command, expected_s=round(step.expected_s, 3))
-        timeout = None
-        if step.is_motion:
-            timeout = step.expected_s * self.policy.timeout_factor + self.policy.timeout_margin_s
+        timeout = self.policy.window_s(step) if step.is_motion else None
         outcome = self.tello.send(step.command, timeout=timeout)
         if self.first_sent is None:
             self.first_sent = outcome.sent_at
@@ -312,7 +343,8 @@ class DroneExecutor:
             self.log.emit("timeout", step.index, command=step.command, timeout_s=outcome.timeout * self.time_scale)
         else:
             self.log.emit("reply", step.index, command=step.command, reply=outcome.reply.text,
-                          status=outcome.status.value, duration_s=round(outcome.duration or 0.0, 4))
+                          status=outcome.status.value, duration_s=round(outcome.duration or 0.0, 4),
+                          unconfirmed=bool(getattr(outcome, "unconfirmed", False)))
         return outcome
 
     def _states_since(self, sent_at: float) -> tuple[Any, list]:
@@ -342,7 +374,8 @@ class DroneExecutor:
         before, since = self._states_since(sent_at)
         fresh = bool(since) and since[-1].monotonic > asked and self._fresh()
         return assess(step, before, since, heading_deg=self.mission.heading_deg, time_scale=self.time_scale,
-                      fresh=fresh, tol=self.policy.tolerances)
+                      fresh=fresh, tol=self.policy.tolerances, sent_at=sent_at, window_s=self.policy.window_s(step),
+                      now=time.monotonic())
 
     # ------------------------------------------------------------ one step
     def _run_step(self, step: MissionStep) -> bool:
@@ -356,20 +389,24 @@ class DroneExecutor:
             if self.state is not S.EXECUTING:  # (a re-issue or re-send comes here in `executing` already)
                 self._go(SEND, step.index, command=step.command)
             outcome = self._send(step)
-            if outcome.ok:
+            unconfirmed = outcome.ok and step.is_motion and bool(getattr(outcome, "unconfirmed", False))
+            if outcome.ok and not unconfirmed:
                 self._go(OK_FLYING if (self.tello.airborne or step.is_motion) else OK_GROUND, step.index)
                 self.steps_done += 1
                 if step.name == "command":
                     self._wait_first_state(step)
                 return True
-            self._go(FAILED_REPLY, step.index, reply=None if outcome.reply is None else outcome.reply.text)
+            if unconfirmed:
+                self._go(UNCONFIRMED, step.index, reply=outcome.reply.text)
+            else:
+                self._go(FAILED_REPLY, step.index, reply=None if outcome.reply is None else outcome.reply.text)
             if not step.is_motion:
                 if attempts < self.policy.control_attempts:
                     self._policy(step, "re-send", "a command that moves nothing is safe to send again")
                     self._go(RESEND, step.index)
                     continue
                 return self._give_up(step, f"no valid reply to {step.command!r} after {attempts} attempts")
-            decision = self._decide(step, outcome, attempts)
+            decision = self._decide(step, outcome, attempts, unconfirmed)
             if decision == "continue":
                 self.steps_done += 1
                 self.recovered.append(step.index)
@@ -384,12 +421,15 @@ class DroneExecutor:
         if receiver is not None and receiver.wait_for_state(self.tello.host, timeout=2.0) is None:
             self.log.emit("anomaly", step.index, message="no state line yet after `command`")
 
-    def _decide(self, step: MissionStep, outcome: CommandOutcome, attempts: int) -> str:
-        """After an error reply or a timeout of a motion (state ``checking``): continue, reissue, or stop."""
+    def _decide(self, step: MissionStep, outcome: CommandOutcome, attempts: int, unconfirmed: bool = False) -> str:
+        """After an error reply, a timeout or an unconfirmed ``ok`` of a motion (state ``checking``):
+        continue, reissue, or stop."""
         self.anomaly = True
         reply = outcome.reply
-        kind = None if reply is None else reply.kind
+        kind = None if reply is None or unconfirmed else reply.kind
         what = "no reply" if reply is None else f"reply {reply.text!r}"
+        if unconfirmed:
+            what += " that may be an earlier command's"
         self.log.emit("anomaly", step.index, message=f"{what} to {step.command!r}", command=step.command)
         if kind in (ReplyKind.OUT_OF_RANGE, ReplyKind.UNKNOWN_COMMAND):
             self._policy(step, "land", f"the drone refuses {step.command!r} as invalid; it is never re-issued")
@@ -409,10 +449,12 @@ class DroneExecutor:
                        send=False)
             return "stop"
         a = self._assess(step, outcome.sent_at)
-        hold_until = self.clock() + step.expected_s + self.policy.hold_margin_s
-        while a.verdict is Verdict.MOVING:
-            self._policy(step, "hold", a.detail, verdict=a.verdict.value)
-            self._go(HOLD, step.index)
+        window_end = self.clock() + (outcome.sent_at - time.monotonic()) * self.time_scale + self.policy.window_s(step)
+        hold_until = max(self.clock() + step.expected_s, window_end) + self.policy.hold_margin_s
+        while a.verdict is Verdict.MOVING or a.pending:
+            moving = a.verdict is Verdict.MOVING
+            self._policy(step, "hold" if moving else "wait", a.detail, verdict=a.verdict.value)
+            self._go(HOLD if moving else WAIT, step.index)
             while True:
                 self._sleep(0.2)
                 if self.abort.is_set():
@@ -420,7 +462,7 @@ class DroneExecutor:
                     self._land(step, ON_FLOOR_ABORTED, reason="aborted while holding")
                     return "stop"
                 a = self._assess(step, outcome.sent_at)
-                if a.verdict is not Verdict.MOVING:
+                if a.verdict is not Verdict.MOVING and not a.pending:
                     break
                 if self.clock() > hold_until:
                     self._policy(step, "land", f"still moving {self.policy.hold_margin_s:g} s after it should "
@@ -428,17 +470,29 @@ class DroneExecutor:
                     self._go(HOLD_TIMEOUT, step.index)
                     self._land(step, ON_FLOOR_FAILED, reason=f"{step.command!r}: still moving after the hold")
                     return "stop"
-            self._go(STOPPED, step.index)
+            self._go(STOPPED if moving else WINDOW_OVER, step.index)
         data = {"verdict": a.verdict.value, "quantity": a.quantity, "observed": round(a.observed, 1),
-                "expected": round(a.expected, 1)}
+                "expected": round(a.expected, 1), "gap_s": round(a.gap_s, 3)}
         if a.verdict is Verdict.DONE:
             self._policy(step, "continue", f"{a.detail}: the step was flown", **data)
             self._go(DONE, step.index)
             return "continue"
+        if a.verdict is Verdict.UNKNOWN:
+            self._policy(step, "land", f"{a.detail}; it is never sent again", **data)
+            self._go(GAP, step.index)
+            self._land(step, ON_FLOOR_FAILED, reason=f"{step.command!r}: not known whether it was flown "
+                                                     f"(a {a.gap_s:.1f} s gap in the state)")
+            return "stop"
+        if a.verdict is Verdict.NOT_FLOWN and unconfirmed:
+            self._policy(step, "land", f"{a.detail}: the state shows no motion, yet an ok came; an ok that may "
+                                       "be an earlier command's never leads to a re-send", **data)
+            self._go(LAND_POLICY, step.index)
+            self._land(step, ON_FLOOR_FAILED, reason=f"{step.command!r}: an unconfirmed ok and no motion")
+            return "stop"
         if a.verdict is Verdict.NOT_FLOWN:
             if attempts <= self.policy.max_reissue:
-                self._policy(step, "re-issue", f"{a.detail}: the drone did not move, so sending it again "
-                                               "cannot fly it twice", **data)
+                self._policy(step, "re-issue", f"{a.detail}: state lines with no gap cover its whole window and "
+                                               "show no motion, so sending it again cannot fly it twice", **data)
                 self._go(REISSUE, step.index)
                 return "reissue"
             if step.name == "takeoff":
