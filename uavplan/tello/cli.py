@@ -78,7 +78,14 @@ def check_options(args: argparse.Namespace) -> tuple[Drift, FaultConfig]:
     _in_range("--battery", args.battery, 0, 100, " %")
     if args.duration is not None:
         _in_range("--duration", args.duration, 0, 1e9, " s")
-    drift, faults = Drift.parse(args.drift), FaultConfig.parse(args.faults)
+    parsed = []
+    for option, cls, text in (("--drift", Drift, args.drift), ("--faults", FaultConfig, args.faults)):
+        try:
+            parsed.append(cls.parse(text))
+        except InvalidInputError as exc:
+            message = str(exc)
+            raise InvalidInputError(message if message.startswith(option) else f"{option}: {message}") from None
+    drift, faults = parsed
     for option, config in (("--drift", drift), ("--faults", faults)):
         for f in fields(config):
             value = getattr(config, f.name)
