@@ -15,11 +15,11 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from tests.voxel_oracle import constrained_cost, first_layer_at_or_above, too_close
+from tests.voxel_oracle import constrained_cost, landing_layer, takeoff_layer, too_close
 from uavplan.constraints import TELLO, THESIS
 from uavplan.fleet import Reason, plan_fleet
 from uavplan.fleet.order import candidate_orders
-from uavplan.mission import MissionError, to_mission
+from uavplan.mission import to_mission
 from uavplan.search.check import check_route
 from uavplan.world.rooms import DroneTask
 from uavplan.world.voxel_map import VoxelMap
@@ -32,7 +32,7 @@ PRE_CHECKS = (Reason.OUTSIDE_ROOM, Reason.PAD_BLOCKED, Reason.PAD_CONFLICT)
 def fleets(draw):
     voxel = draw(st.sampled_from([0.25, 0.5]))
     limits = PRESETS[draw(st.sampled_from(sorted(PRESETS)))].with_connectivity(draw(st.sampled_from([6, 6, 18, 26])))
-    takeoff = first_layer_at_or_above(limits.takeoff_height_m, voxel)
+    takeoff = takeoff_layer(limits, voxel)
     nx, ny = draw(st.integers(3, 16)), draw(st.integers(2, 16))
     nz = draw(st.integers(takeoff + 1, max(takeoff + 1, 8)))
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
@@ -83,12 +83,9 @@ def test_fleet_routes_are_valid_separated_and_optimal_for_what_was_left(case):
             assert sum(math.dist(a, b) for a, b in zip(pts, pts[1:])) == pytest.approx(r.length_m)
             # the time of the route's own SDK mission, which is longer than cruising the length
             # (take-off, accelerations, landing, the gaps between commands)
-            try:
-                mission_time = to_mission(r, limits, "compact", takeoff_height_m=0.8).predicted_time_s
-            except MissionError:  # a climb under 20 cm: the SDK cannot fly it, the cruise estimate stands
-                mission_time = r.length_m / limits.cruise_speed_m_s
-            else:
-                assert r.predicted_time_s > r.length_m / limits.cruise_speed_m_s
+            # (every planned route is one the SDK can fly)
+            mission_time = to_mission(r, limits, "compact", takeoff_height_m=0.8).predicted_time_s
+            assert r.predicted_time_s > r.length_m / limits.cruise_speed_m_s
             assert r.predicted_time_s == pytest.approx(mission_time)
             earlier_routes.append(r.route)
             continue
@@ -96,8 +93,8 @@ def test_fleet_routes_are_valid_separated_and_optimal_for_what_was_left(case):
         inside = all(0 <= i < vm.shape[0] and 0 <= j < vm.shape[1] for i, j in (d.start_cell, d.goal_cell))
         assert (r.reason == Reason.OUTSIDE_ROOM) == (not inside)
         if r.reason == Reason.PAD_BLOCKED:
-            t = first_layer_at_or_above(limits.takeoff_height_m, v)
-            low = first_layer_at_or_above(limits.min_height_m, v)
+            t = takeoff_layer(limits, v)
+            low = landing_layer(limits, v)
             si, sj = d.start_cell
             gi, gj = d.goal_cell
             assert vm.blocked[si, sj, : t + 1].any() or vm.blocked[gi, gj, : low + 1].any()

@@ -15,6 +15,7 @@ import pytest
 from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 
+from tests.voxel_oracle import takeoff_layer
 from uavplan.constraints import TELLO, THESIS
 from uavplan.fleet import plan_fleet
 from uavplan.mission import Geofence, MissionError, replay, to_mission
@@ -45,8 +46,10 @@ def sdk_in_range(command: str) -> bool:
 @st.composite
 def fleet_plans(draw):
     voxel = draw(st.sampled_from([0.5, 0.4, 0.3]))
+    limits = draw(st.sampled_from([TELLO, THESIS]))
     nx, ny = draw(st.integers(3, 8)), draw(st.integers(3, 8))
-    nz = draw(st.integers(4, 6))
+    low = max(4, takeoff_layer(limits, voxel) + 1)  # room for the take-off layer (0.3 m, thesis: layer 4)
+    nz = draw(st.integers(low, max(low, 6)))
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     blocked = rng.random((nx, ny, nz)) < draw(st.floats(0.0, 0.25))
     vm = VoxelMap(blocked, voxel, origin=(-voxel / 2, -voxel / 2, 0.0), name="random")
@@ -54,7 +57,6 @@ def fleet_plans(draw):
     n = draw(st.integers(1, 3))
     picks = draw(st.lists(st.sampled_from(cells), min_size=2 * n, max_size=2 * n, unique=True))
     drones = [(f"d{k}", picks[2 * k], picks[2 * k + 1]) for k in range(n)]
-    limits = draw(st.sampled_from([TELLO, THESIS]))
     connectivity = draw(st.sampled_from([6, 18, 26]))
     report = plan_fleet(vm, drones, limits, connectivity=connectivity, compare=False)
     assume(report.plans)
@@ -97,10 +99,7 @@ def test_replayed_missions_end_on_the_goal_pad_through_the_planned_waypoints(cas
         goal = _goal_pad(vm, plan)
         for style in ("thesis", "compact"):
             sloped = _sloped(plan.waypoints_m)
-            if _climb_too_short(plan, takeoff):
-                with pytest.raises(MissionError, match=f"drone {plan.drone_id!r}, segment 0 .* below the smallest"):
-                    to_mission(plan, report.limits, style, geofence=fence, heading_deg=heading)
-                continue
+            assert not _climb_too_short(plan, takeoff)  # the planner picks a take-off layer the SDK can reach
             if style == "thesis" and sloped is not None:
                 with pytest.raises(MissionError) as info:
                     to_mission(plan, report.limits, style, geofence=fence, heading_deg=heading)
@@ -131,8 +130,7 @@ def test_compact_missions_at_any_heading_stay_within_a_centimetre(case, heading)
     """At a heading off the room's axes every segment is a `go`; rounding to cm stays below 1 cm."""
     vm, report = case
     for plan in report.plans.values():
-        if _climb_too_short(plan, report.limits.takeoff_height_m):
-            continue  # an error naming segment 0, checked above
+        assert not _climb_too_short(plan, report.limits.takeoff_height_m)
         mission = to_mission(plan, report.limits, "compact", heading_deg=heading)
         assert all(sdk_in_range(c) for c in mission.commands)
         r = replay(mission.commands, mission.start_m, heading, takeoff_height_m=report.limits.takeoff_height_m)
@@ -148,7 +146,8 @@ def test_compact_missions_at_any_heading_stay_within_a_centimetre(case, heading)
 def test_predicted_time_is_the_sum_of_its_steps_and_turns_only_add(case):
     _, report = case
     for plan in report.plans.values():
-        if _sloped(plan.waypoints_m) is not None or _climb_too_short(plan, report.limits.takeoff_height_m):
+        assert not _climb_too_short(plan, report.limits.takeoff_height_m)
+        if _sloped(plan.waypoints_m) is not None:
             continue
         thesis = to_mission(plan, report.limits, "thesis")
         compact = to_mission(plan, report.limits, "compact")

@@ -101,9 +101,8 @@ def test_a_climb_that_starts_below_the_takeoff_height_is_an_error():
 
 
 def test_a_climb_of_less_than_20_cm_after_takeoff_is_an_error_not_a_rounded_command():
-    """0.25 m voxels with the Tello's 0.8 m take-off: the take-off layer is at 0.875 m."""
-    vm = VoxelMap.from_voxels((8, 8, 8), [], 0.25, origin=(-0.125, -0.125, 0.0))
-    plan = plan_fleet(vm, [(3, (0, 0), (6, 0))], "tello")[3]
+    """A route of 0.25 m voxels climbing to the 0.875 m layer, 7.5 cm above the Tello's 0.8 m take-off."""
+    plan = _plan([(0, 0, 0), (0, 0, 0.875), (1.5, 0, 0.875), (1.5, 0, 0)], drone_id=3, descent=0.625)
     with pytest.raises(MissionError, match=r"drone 3, segment 0 .*up 8 cm is below the smallest move"):
         to_mission(plan, TELLO, "compact")
     # told the drone takes off to 0.875 m (a plan for that drone), the same route flies

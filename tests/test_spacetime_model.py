@@ -60,9 +60,10 @@ def test_step_timing_follows_the_tello_facts():
     assert (t.tick_s, t.takeoff_s, t.takeoff_ticks, t.land_s, t.land_ticks) == (1.0, 5.9, 6, 3.0, 3)
     t = step_timing(THESIS, 0.5, 4)  # the thesis planner's 1 m take-off: 0.25 m more to 1.25 m
     assert (t.takeoff_s, t.takeoff_ticks, t.land_ticks) == (5.5, 6, 3)
-    t = step_timing(TELLO, 0.25, 8)  # layer 3 (0.875 m) after take-off, land from layer 2 (0.625 m)
-    assert (t.tick_s, t.takeoff_ticks, t.land_ticks) == (0.5, 11, 6)
-    assert math.isclose(t.takeoff_s, 5.15)
+    # layer 4 (1.125 m) after take-off (0.875 m would be a climb under 20 cm), land from layer 2 (0.625 m)
+    t = step_timing(TELLO, 0.25, 8)
+    assert (t.tick_s, t.takeoff_ticks, t.land_ticks) == (0.5, 12, 6)
+    assert math.isclose(t.takeoff_s, 5.65)
     slow = FlightLimits(name="slow", cruise_speed_m_s=0.25)
     assert step_timing(slow, 0.5, 4).tick_s == 2.0
 

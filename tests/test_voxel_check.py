@@ -75,6 +75,25 @@ def test_diagonal_moves_need_a_free_bounding_box():
     assert any("cuts the occupied voxel (1, 0, 2)" in p for p in check_route(route, corner, lim))
 
 
+def test_the_climb_after_take_off_must_be_one_the_sdk_can_fly():
+    # 0.25 m voxels: layer 3 (0.875 m) is 7.5 cm above the 0.8 m take-off, layer 4 (1.125 m) 32.5 cm
+    room = VoxelMap(np.zeros((6, 1, 8), bool), 0.25)
+    short = [(0, 0, k) for k in range(4)] + [(1, 0, 3), (2, 0, 3)] + [(2, 0, k) for k in (2, 1, 0)]
+    assert any("climb straight up from its start pad to layer 4" in p for p in check_route(short, room, TELLO))
+    flyable = [(0, 0, k) for k in range(5)] + [(1, 0, 4), (2, 0, 4), (2, 0, 3)] + [(2, 0, k) for k in (2, 1, 0)]
+    assert check_route(flyable, room, TELLO) == []
+
+
+def test_no_route_cruises_or_lands_in_the_pads_layer():
+    # 1 m voxels: layer 0's centre is at the 0.5 m minimum height, but layer 0 holds the pads
+    room = VoxelMap(np.zeros((4, 1, 3), bool), 1.0)
+    low = [(0, 0, 0), (0, 0, 1), (0, 0, 0), (1, 0, 0), (2, 0, 0)]
+    problems = check_route(low, room, TELLO)
+    assert any("descend straight down from layer 1" in p for p in problems), problems
+    assert any("(1, 0, 0) is in layer 0" in p for p in problems), problems
+    assert check_route([(0, 0, 0), (0, 0, 1), (1, 0, 1), (2, 0, 1), (2, 0, 0)], room, TELLO) == []
+
+
 @pytest.mark.parametrize("voxel", [0.2, 0.25, 0.5, 1.0])
 def test_separation_problems_match_a_brute_force_check(voxel):
     rng = np.random.default_rng(int(voxel * 100))

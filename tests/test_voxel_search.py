@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from tests.voxel_oracle import constrained_cost, first_layer_at_or_above, plain_cost
+from tests.voxel_oracle import constrained_cost, plain_cost, takeoff_layer
 from uavplan.constraints import TELLO, THESIS, FlightLimits
 from uavplan.errors import InvalidInputError
 from uavplan.search.check import check_route
@@ -24,7 +24,7 @@ def rooms(draw, max_xy=24, max_z=8):
     voxel = draw(st.sampled_from([0.25, 0.5]))
     limits = PRESETS[draw(st.sampled_from(sorted(PRESETS)))]
     limits = limits.with_connectivity(draw(st.sampled_from([6, 6, 18, 26])))
-    takeoff = first_layer_at_or_above(limits.takeoff_height_m, voxel)
+    takeoff = takeoff_layer(limits, voxel)
     nx = draw(st.integers(2, max_xy))
     ny = draw(st.integers(1, max_xy))
     nz = draw(st.integers(takeoff + 1, max(takeoff + 1, max_z)))
@@ -150,7 +150,7 @@ def test_bad_limits_for_the_room_are_errors():
 
 
 def test_custom_limits_change_the_layers():
-    high = FlightLimits(name="high", takeoff_height_m=1.6, min_height_m=1.2, max_height_m=1.8)
+    high = FlightLimits(name="high", takeoff_height_m=1.5, min_height_m=1.2, max_height_m=1.8)
     r = plan_route(VoxelMap(np.zeros((4, 1, 6), bool), 0.5), (0, 0), (3, 0), high)
     assert {v[2] for v in r.route[3:-3]} <= {2, 3}  # take-off layer 3 (1.75 m), landing layer 2 (1.25 m)
     assert r.route[:4] == tuple((0, 0, k) for k in range(4))

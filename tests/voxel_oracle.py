@@ -5,15 +5,16 @@ graph of every allowed move as a scipy sparse matrix and lets scipy's Dijkstra f
 shortest route. The rules, from the issue text (Reibán 2021, Fig. 43-44):
 
 * a drone starts on its start pad (layer 0) and climbs straight up, one layer per move,
-  to the first layer whose centre is at or above the take-off height; every voxel of
-  that column must be free;
-* it then cruises between free voxels whose centres are at or above the minimum and at
-  or below the maximum height (and, with the support rule, whose voxel below is free;
-  the floor is not free); a move changes each coordinate by -1, 0 or +1, changes at
-  most 1 (6 moves), 2 (18) or 3 (26) coordinates, costs its Euclidean length, and is
-  allowed only when every voxel of its bounding box is a cruise voxel;
-* it ends in the voxel above the goal pad in the first layer at or above the minimum
-  height and descends straight down onto the pad; that column must be free.
+  to the take-off layer: the lowest layer above layer 0 that the SDK can reach from the
+  take-off height with one ``up`` (its centre at the take-off height, or at least the
+  smallest move above it); every voxel of that column must be free;
+* it then cruises between free voxels above layer 0 whose centres are at or above the
+  minimum and at or below the maximum height (and, with the support rule, whose voxel
+  below is free; the floor is not free); a move changes each coordinate by -1, 0 or +1,
+  changes at most 1 (6 moves), 2 (18) or 3 (26) coordinates, costs its Euclidean length,
+  and is allowed only when every voxel of its bounding box is a cruise voxel;
+* it ends in the voxel above the goal pad in the lowest layer above layer 0 at or above
+  the minimum height and descends straight down onto the pad; that column must be free.
 """
 
 from __future__ import annotations
@@ -35,10 +36,25 @@ def first_layer_at_or_above(height: float, voxel: float) -> int:
     return k
 
 
+def takeoff_layer(limits, voxel: float) -> int:
+    """The take-off layer: climbing to it from the take-off height is 0 or at least the smallest move."""
+    for k in itertools.count(1):
+        climb = (k + 0.5) * voxel - limits.takeoff_height_m
+        if abs(climb) <= TOL or climb >= limits.min_move_m - TOL:
+            return k
+    raise AssertionError("unreachable")
+
+
+def landing_layer(limits, voxel: float) -> int:
+    """The layer the route descends onto the goal pad from (the lowest cruise layer)."""
+    return max(1, first_layer_at_or_above(limits.min_height_m, voxel))
+
+
 def cruise_voxels(blocked: np.ndarray, voxel: float, limits) -> np.ndarray:
     nz = blocked.shape[2]
     centres = (np.arange(nz) + 0.5) * voxel
     layer_ok = (centres >= limits.min_height_m - TOL) & (centres <= limits.max_height_m + TOL)
+    layer_ok[0] = False  # the pads' layer
     ok = ~blocked & layer_ok[None, None, :]
     if limits.support_below:
         below_free = np.zeros_like(ok)
@@ -85,8 +101,8 @@ def constrained_cost(blocked: np.ndarray, voxel: float, limits, start_cell, goal
     """Least cost [voxels, centre to centre] of a floor-to-floor route, inf when there is none."""
     blocked = np.asarray(blocked, bool)
     nx_, ny_, _nz = blocked.shape
-    takeoff = first_layer_at_or_above(limits.takeoff_height_m, voxel)
-    landing = first_layer_at_or_above(limits.min_height_m, voxel)
+    takeoff = takeoff_layer(limits, voxel)
+    landing = landing_layer(limits, voxel)
     (si, sj), (gi, gj) = start_cell, goal_cell
     if not (0 <= si < nx_ and 0 <= sj < ny_ and 0 <= gi < nx_ and 0 <= gj < ny_):
         return math.inf

@@ -16,7 +16,14 @@ Two presets:
 
 Heights are measured from the floor (the bottom of layer ``k = 0``). A layer is *at or
 above* a height when the centre of its voxels is; the drone's centre flies through voxel
-centres.
+centres. Layer 0 holds the pads (a route's first and last voxels, on the floor), so no
+route cruises, climbs to or lands from it.
+
+Every layer choice is one the SDK can fly (see :meth:`FlightLimits.layers`): after
+``takeoff`` the drone climbs with one ``up`` from the take-off height to the take-off
+layer, so that climb is either nothing or at least the smallest move (20 cm); a 0.25 m
+voxel therefore climbs to the 1.125 m layer (``up 32``), not to the 0.875 m one (8 cm, which
+the SDK refuses).
 
 Separation (Table I) is read as: two drones are apart when their centres differ by at
 least ``separation_horizontal_m`` along x, or along y, or by at least
@@ -45,6 +52,7 @@ from dataclasses import dataclass
 from uavplan.errors import InvalidInputError
 
 _EPS = 1e-9
+_GO_ROUNDING_M = 0.01  # waypoints are rounded to whole cm, so a `go` coordinate may come out 1 cm short
 CONNECTIVITIES = (6, 18, 26)
 
 
@@ -55,11 +63,13 @@ class LayerBand:
     Attributes
     ----------
     takeoff_layer : int
-        The layer the route climbs to straight above the start pad (the first layer at
-        or above the take-off height).
+        The layer the route climbs to straight above the start pad (the lowest layer
+        from 1 up whose centre is at the take-off height or at least the smallest move
+        above it).
     min_layer : int
-        The lowest layer the drone may cruise in (at or above the minimum height); the
-        route descends straight down onto the goal pad from this layer.
+        The lowest layer the drone may cruise in (the lowest layer from 1 up whose
+        centre is at or above the minimum height); the route descends straight down onto
+        the goal pad from this layer.
     max_layer : int
         The highest layer it may cruise in (at or below the maximum height and inside the room).
     n_layers : int
@@ -149,35 +159,74 @@ class FlightLimits:
                 f"flight limits {self.name!r}: connectivity must be one of {CONNECTIVITIES}, got {self.connectivity!r}")
 
     # -- layers of one room -----------------------------------------------------------------
-    def check_voxel_size(self, voxel_size: float) -> None:
-        """Raise when a voxel is smaller than the smallest move (a step could not be flown)."""
+    def check_voxel_size(self, voxel_size: float, connectivity: int | None = None) -> None:
+        """Raise when one voxel step could not be flown as an SDK command.
+
+        A step along an axis is one move of ``voxel_size`` [m], so the voxel must not be
+        smaller than ``min_move_m``. A diagonal step (``connectivity`` 18 or 26; default
+        ``self.connectivity``) is one ``go``, which the SDK refuses unless one of its
+        coordinates is longer than 20 cm (the smallest move); the waypoints are rounded
+        to whole centimetres, so with diagonals the voxel must be longer than
+        ``min_move_m + 0.01`` m.
+        """
         if voxel_size < self.min_move_m - _EPS:
             raise InvalidInputError(
                 f"voxel size {voxel_size} m is smaller than the smallest move of {self.min_move_m} m "
                 f"(flight limits {self.name!r}): a one-voxel step could not be flown")
+        conn = self.connectivity if connectivity is None else connectivity
+        if conn != 6 and voxel_size <= self.min_move_m + _GO_ROUNDING_M + _EPS:
+            raise InvalidInputError(
+                f"voxel size {voxel_size} m is too small for diagonal moves (connectivity {conn}, flight limits "
+                f"{self.name!r}): a diagonal step is one `go`, which needs a coordinate longer than the smallest "
+                f"move of {self.min_move_m} m; use voxels longer than {self.min_move_m + _GO_ROUNDING_M:g} m "
+                "or connectivity 6")
+
+    def takeoff_climb_ok(self, climb_m: float) -> bool:
+        """Whether a climb of ``climb_m`` [m] right after take-off can be flown: 0 or at least ``min_move_m``.
+
+        A negative climb (a take-off layer below the take-off height) never can.
+        """
+        return abs(climb_m) <= _EPS or climb_m >= self.min_move_m - _EPS
 
     def layers(self, voxel_size: float, n_layers: int) -> LayerBand:
         """The take-off, minimum and maximum layers for voxels of ``voxel_size`` [m].
 
-        Layer ``k`` has its centre ``(k + 0.5) * voxel_size`` above the floor.
+        Layer ``k`` has its centre ``c(k) = (k + 0.5) * voxel_size`` [m] above the floor;
+        layer 0 holds the pads and is never a cruise layer.
+
+        * take-off layer: the lowest ``k >= 1`` with ``c(k) = takeoff_height_m`` or
+          ``c(k) >= takeoff_height_m + min_move_m``, so that the first climb, ``up`` from
+          the take-off height to ``c(k)``, is 0 or at least the smallest move [m] (Tello:
+          0.8 m and 0.2 m; a 0.25 m voxel climbs to 1.125 m, a 0.5 m voxel to 1.25 m, a
+          0.4 m voxel to 1.0 m);
+        * minimum layer: the lowest ``k >= 1`` with ``c(k) >= min_height_m``; it is not
+          above the take-off layer (the minimum height is not above the take-off height);
+        * maximum layer: the highest ``k`` with ``c(k) <= max_height_m`` inside the room.
+
+        The thesis preset plans with a 1 m take-off (0.25 m below the 1.25 m layer of 0.5 m
+        voxels); a Tello takes off to 0.8 m and climbs ``up 45`` from there. Every layer at
+        or above 1 m is at least 0.2 m above 0.8 m, so the thesis preset's plans are also
+        flyable from the real take-off height.
 
         Raises
         ------
         InvalidInputError
-            The voxel is smaller than the smallest move, or the room is too low for the
-            take-off height (and so for the minimum height, which is not above it).
+            A voxel step could not be flown (:meth:`check_voxel_size`), or the take-off
+            layer is above the highest usable layer (room or ``max_height_m`` too low).
         """
         self.check_voxel_size(voxel_size)
         centre = lambda k: (k + 0.5) * voxel_size  # height of a layer's centre [m]
-        first_at_or_above = lambda h: max(0, math.ceil(h / voxel_size - 0.5 - _EPS))
-        takeoff = first_at_or_above(self.takeoff_height_m)
-        low = first_at_or_above(self.min_height_m)
+        takeoff = 1
+        while not self.takeoff_climb_ok(centre(takeoff) - self.takeoff_height_m):
+            takeoff += 1
+        low = max(1, math.ceil(self.min_height_m / voxel_size - 0.5 - _EPS))
         high = min(n_layers - 1, math.floor(self.max_height_m / voxel_size - 0.5 + _EPS))
         room = f"the room is {n_layers} layers of {voxel_size} m high ({n_layers * voxel_size:g} m)"
         if takeoff > high:
             raise InvalidInputError(
                 f"flight limits {self.name!r}: the take-off height {self.takeoff_height_m} m needs layer {takeoff} "
-                f"(centre {centre(takeoff):g} m) but {room} and the highest usable layer is {high}")
+                f"(centre {centre(takeoff):g} m, a climb of 0 or at least {self.min_move_m:g} m) but {room} and "
+                f"the highest usable layer is {high}")
         return LayerBand(takeoff_layer=takeoff, min_layer=low, max_layer=high, n_layers=n_layers)
 
     def separation_voxels(self, voxel_size: float) -> tuple[int, int]:

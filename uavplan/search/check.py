@@ -31,10 +31,21 @@ _TOL = 1e-9
 
 
 def _first_layer_at_or_above(height: float, voxel: float) -> int:
-    k = 0
+    """The lowest layer above the pads' layer 0 whose centre is at or above ``height`` [m]."""
+    k = 1
     while (k + 0.5) * voxel < height - _TOL:
         k += 1
     return k
+
+
+def _takeoff_layer(takeoff: float, min_move: float, voxel: float) -> int:
+    """The lowest layer from 1 up reached from ``takeoff`` [m] with no climb or one of at least ``min_move`` [m]."""
+    k = 1
+    while True:
+        up = (k + 0.5) * voxel - takeoff
+        if abs(up) <= _TOL or up >= min_move - _TOL:
+            return k
+        k += 1
 
 
 def check_route(route: Sequence[Sequence[int]], voxel_map: Any, limits: Any,
@@ -45,11 +56,13 @@ def check_route(route: Sequence[Sequence[int]], voxel_map: Any, limits: Any,
     Checks: at least two voxels, each inside the room and free (in ``voxel_map`` and in
     ``blocked`` when given); every step a move of ``limits.connectivity`` (6: one axis,
     18: up to two, 26: up to three, each by one voxel) whose bounding box is free; the
-    climb straight up from the start pad (layer 0) to the first layer at or above the
-    take-off height; the descent straight down from the first layer at or above the
+    climb straight up from the start pad (layer 0) to the take-off layer (the lowest
+    layer from 1 up whose centre is at the take-off height or at least
+    ``limits.min_move_m`` above it: the climb after ``takeoff`` is 0 or a move the SDK can
+    fly); the descent straight down from the lowest layer from 1 up at or above the
     minimum height onto the goal pad; every voxel in between at or above the minimum and
-    at or below the maximum height; with ``limits.support_below``, a free voxel under
-    every cruise voxel; and the pads, when given.
+    at or below the maximum height, and above layer 0; with ``limits.support_below``, a
+    free voxel under every cruise voxel; and the pads, when given.
     """
     occ = np.asarray(voxel_map.blocked, dtype=bool)
     if blocked is not None:
@@ -81,7 +94,7 @@ def check_route(route: Sequence[Sequence[int]], voxel_map: Any, limits: Any,
                 if not free(corner):
                     problems.append(f"step {n} {a} -> {b} cuts the occupied voxel {corner}")
 
-    takeoff = _first_layer_at_or_above(limits.takeoff_height_m, v)
+    takeoff = _takeoff_layer(limits.takeoff_height_m, limits.min_move_m, v)
     landing = _first_layer_at_or_above(limits.min_height_m, v)
     s, g = route[0], route[-1]
     if start_cell is not None and tuple(start_cell) != s[:2]:
@@ -104,6 +117,8 @@ def check_route(route: Sequence[Sequence[int]], voxel_map: Any, limits: Any,
     cruise = route[takeoff: len(route) - landing]
     for p in cruise:
         height = (p[2] + 0.5) * v
+        if p[2] == 0:
+            problems.append(f"cruise voxel {p} is in layer 0, the pads' layer")
         if height < limits.min_height_m - _TOL:
             problems.append(f"cruise voxel {p} is {height:g} m high, below the minimum {limits.min_height_m} m")
         if height > limits.max_height_m + _TOL:

@@ -5,7 +5,8 @@ start by sliding along the floor. The thesis's fix (Fig. 43-44), as :func:`plan_
 does it:
 
 1. the route climbs straight up from the start pad ``(i, j)`` (layer 0) to the take-off
-   layer, the first layer at or above the take-off height;
+   layer (:meth:`FlightLimits.layers`: the lowest layer whose centre is at the take-off
+   height or at least the smallest move above it, so that the SDK can fly the climb);
 2. from there an A* search (6-connected, unit cost, Manhattan heuristic; or 18/26 moves
    with diagonals) flies to the voxel above the goal pad in the lowest cruise layer, and
    never enters a voxel below the minimum height or above the maximum height (nor, with
@@ -13,6 +14,10 @@ does it:
 3. the route descends straight down onto the goal pad.
 
 The climb and descent columns must be free; when one is not, the result says which.
+Every step of a route is one voxel (at least the smallest move, and with diagonals
+longer than a ``go`` needs: :meth:`FlightLimits.check_voxel_size`), so every route found
+translates into SDK commands (:func:`uavplan.mission.to_mission`; the thesis style flies
+no sloped segment, so a diagonal route with one needs the compact style).
 The search itself runs on a plain occupancy array: either the compiled kernel
 (:func:`uavplan.search.kernel.grid_astar`, ``engine="kernel"``, the default) or the
 readable reference (:func:`uavplan.search.astar` over a :class:`GridGraph`,
@@ -194,11 +199,13 @@ def plan_route(voxel_map: Any, start_cell: Sequence[int], goal_cell: Sequence[in
     Raises
     ------
     InvalidInputError
-        The limits do not fit the room (voxel below the smallest move, room too low), or
+        The limits do not fit the room (voxel below the smallest move or, with diagonal
+        moves, too short for a ``go``; room too low for the take-off layer), or
         ``extra_blocked`` has another shape.
     """
     limits = get_limits(limits)
     conn = limits.connectivity if connectivity is None else connectivity
+    limits.check_voxel_size(voxel_map.voxel_size, conn)
     blocked = np.asarray(voxel_map.blocked, dtype=bool)
     if extra_blocked is not None:
         extra = np.asarray(extra_blocked, dtype=bool)
