@@ -212,6 +212,25 @@ def test_a_bad_meta_sheet(flight, tmp_path, sheet):
     assert "meta" in line
 
 
+@pytest.mark.parametrize("members", [
+    {"[Content_Types].xml": "<<not xml", "xl/workbook.xml": "<<not xml"},
+    {"[Content_Types].xml": '<?xml version="1.0"?><Types xmlns="http://schemas.openxmlformats.org/package/2006/'
+                            'content-types"><Override PartName="/xl/workbook.xml" ContentType="application/'
+                            'vnd.openxmlformats-officedocument.spreadsheetml.sheet.main+xml"/></Types>',
+     "xl/workbook.xml": "<unclosed"},
+])
+def test_a_workbook_with_broken_xml(tmp_path, members):
+    import zipfile
+
+    book = tmp_path / "flight.xlsx"
+    with zipfile.ZipFile(book, "w") as z:
+        for name, text in members.items():
+            z.writestr(name, text)
+    line = assert_clean_rejection(["analyze", book, "--no-figures"], [str(book)],
+                                  leaves_no=[tmp_path / "analysis"])
+    assert "not a readable workbook" in line
+
+
 def test_plan_a_folder_and_out_a_file(flight, tmp_path):
     (tmp_path / "plan.json").mkdir()
     _analyze_rejects(flight, tmp_path / "plan.json", "--plan", tmp_path / "plan.json")

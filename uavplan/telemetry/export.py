@@ -277,6 +277,7 @@ def write_xlsx(log: FlightLog, path: str | Path) -> Path:
 
 def _read_xlsx(path: Path) -> FlightLog:
     import zipfile
+    from xml.etree import ElementTree
 
     import pandas as pd
     from openpyxl.utils.exceptions import InvalidFileException
@@ -285,7 +286,7 @@ def _read_xlsx(path: Path) -> FlightLog:
     try:
         sheets = pd.read_excel(path, sheet_name=None, engine="openpyxl",
                                dtype={c: str for c, (d, _) in SCHEMA.items() if d == "str"})
-    except (ValueError, KeyError, zipfile.BadZipFile, InvalidFileException) as exc:
+    except (ValueError, KeyError, zipfile.BadZipFile, InvalidFileException, ElementTree.ParseError) as exc:
         raise MapFormatError(f"not a readable workbook ({' '.join(str(exc).split())[:160]})", source) from None
     if "telemetry" not in sheets:
         raise MapFormatError("no sheet 'telemetry'", source)
