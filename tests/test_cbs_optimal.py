@@ -1,4 +1,4 @@
-"""CBS's sum of arrival times equals a brute-force optimum on tiny instances.
+"""CBS's sum of arrival times equals a brute-force optimum on tiny instances (grids up to 5 x 5).
 
 The oracle is a joint-state Dijkstra written here from the rules alone, sharing no code
 with the planners: the state is every agent's place (and, for drones, how far into a
@@ -15,7 +15,7 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
+from hypothesis import assume, example, given
 from hypothesis import strategies as st
 
 from uavplan.constraints import TELLO
@@ -212,13 +212,13 @@ def test_oracles_on_known_answers():
     assert drone_optimum(vm, [(1, (0, 0), (2, 0))], TELLO, SHORT) == 2 + 2 + 1 + 1
 
 
-def grid_instances(max_agents):
+def grid_instances(max_agents, max_w=4, max_h=3, max_blocked=3):
     @st.composite
     def build(draw):
-        w = draw(st.integers(2, 4))
-        h = draw(st.integers(2, 3))
+        w = draw(st.integers(2, max_w))
+        h = draw(st.integers(2, max_h))
         cells = [(x, y) for x in range(w) for y in range(h)]
-        blocked_cells = draw(st.lists(st.sampled_from(cells), max_size=3, unique=True))
+        blocked_cells = draw(st.lists(st.sampled_from(cells), max_size=max_blocked, unique=True))
         blocked = np.zeros((w, h), bool)
         for c in blocked_cells:
             blocked[c] = True
@@ -231,13 +231,23 @@ def grid_instances(max_agents):
     return build()
 
 
-@given(grid_instances(3))
+def blocked_at(w, h, cells):
+    blocked = np.zeros((w, h), bool)
+    for c in cells:
+        blocked[c] = True
+    return blocked
+
+
+@given(grid_instances(3, max_w=5, max_h=5, max_blocked=6))
+# two agents swapping through a dead end: plain CBS spent 28,000 nodes on it without a proof
+@example((blocked_at(4, 3, [(0, 0), (1, 1)]), [(0, 1), (0, 2)], [(0, 2), (0, 1)]))
 def test_cbs_equals_the_brute_force_optimum_on_tiny_grids(inst):
     blocked, starts, goals = inst
     best = mapf_optimum(blocked, starts, goals)
     assume(best is not None)
     p = GridProblem(blocked, starts, goals)
-    s = cbs(p, time_limit_s=20, node_limit=50_000)
+    # a node limit, not a clock: the meta-agents need a few dozen nodes at most on these grids
+    s = cbs(p, time_limit_s=20, node_limit=300)
     assert s.optimal and not s.failures
     assert s.sum_of_costs == best
     xy = [[p.xy(n) for n in s.paths[a].nodes()] for a in range(len(starts))]

@@ -21,9 +21,35 @@ there is one, else a semi-cardinal one, which raises the lower bound fastest; an
 whose new path costs the same as its parent's with fewer conflicts replaces the parent's
 path instead of branching (the *bypass*).
 
-Limits: after ``time_limit_s`` or ``node_limit`` high-level nodes, CBS returns the best
-conflict-free plan it knows (a conflict-free node it generated, or the prioritized plan it
-started from) with ``optimal=False`` and a message that says so and gives the lower bound.
+Meta-agents (Sharon, Stern, Felner and Sturtevant 2012, *Meta-agent conflict-based search*,
+with the merge-and-restart of Boyarski et al. 2015). Two agents swapping ends of a
+corridor, or one that must leave its goal for another to pass, give *symmetric* conflicts:
+each split delays one agent by one tick and the lower bound creeps up by one every few
+thousand nodes. So once more than ``merge_threshold`` (B) conflicts between two groups of
+agents have been split, the two groups become one *meta-agent* of at most ``max_group``
+agents, planned by :func:`~uavplan.fleet.joint_astar.joint_astar` (an A* over their joint
+state, the same conflict rule between its members, the members' own constraints kept), and
+the search starts again from a new root with the groups as they are now. A joint search
+that stops at its limit leaves the two groups apart for good; one that runs out of states
+at the root proves that the group cannot reach its goals at all, and CBS stops there.
+
+Why the answer stays optimal: for *any* partition of the agents into groups, the argument
+above holds group by group. A node's cost is the sum of its groups' least costs under the
+node's constraints, and every conflict-free solution that keeps the node's constraints
+restricts to a plan of each group that keeps them, so the cost is a lower bound on every
+solution below the node. A conflict is only ever between agents of two different groups
+(a joint plan has none inside), and every conflict-free solution avoids one of its two
+actions, so the two children keep every solution of their parent. A restart begins a new
+tree whose root keeps every solution of the problem, and the plans found before it stay
+valid (incumbents); the number of restarts is bounded (each one joins two groups). So the
+first conflict-free node taken off the open list, in the last tree, is least. A child
+whose low-level search stopped at its limit (``max_expansions``, ``joint_expansions``) is
+dropped without a proof; the answer then says it is not proved least (``optimal=False``).
+
+Limits: after ``time_limit_s`` or ``node_limit`` high-level nodes (counted over all the
+trees), CBS returns the best conflict-free plan it knows (a conflict-free node it
+generated, or the prioritized plan it started from) with ``optimal=False`` and a message
+that says so and gives the lower bound.
 
 Examples
 --------
@@ -44,6 +70,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from uavplan.fleet.conflicts import AvoidanceTable, ReservationTable, conflicts_between
+from uavplan.fleet.joint_astar import JOINT_MAX_EXPANSIONS, joint_astar
 from uavplan.fleet.prioritized import prioritized
 from uavplan.fleet.spacetime import UNREACHABLE, FleetSolution
 from uavplan.fleet.spacetime_astar import MAX_EXPANSIONS, Constraints, spacetime_astar
@@ -51,6 +78,10 @@ from uavplan.fleet.spacetime_astar import MAX_EXPANSIONS, Constraints, spacetime
 _NO_CONSTRAINTS = Constraints()
 #: how many of a node's earliest conflicts are tried for a cardinal one
 CANDIDATES = 4
+#: conflicts split between two groups of agents after which they are merged (MA-CBS's B)
+MERGE_THRESHOLD = 8
+#: most agents in one meta-agent (a joint search grows with the power of its size)
+MAX_GROUP = 3
 
 
 @dataclass
@@ -61,9 +92,23 @@ class _Node:
     conflicts: list
 
 
+@dataclass(frozen=True)
+class _Plan:
+    """The low level's answer for one group: paths of its members and their sum of arrival times."""
+
+    found: bool
+    paths: dict
+    cost: int
+    reason: str | None
+    message: str
+    expanded: int
+    result: Any
+
+
 def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
         max_expansions: int = MAX_EXPANSIONS, incumbent: FleetSolution | None = None, try_orders: int = 10,
-        seed: int = 0) -> FleetSolution:
+        seed: int = 0, merge_threshold: int | None = MERGE_THRESHOLD, max_group: int = MAX_GROUP,
+        joint_expansions: int = JOINT_MAX_EXPANSIONS) -> FleetSolution:
     """Optimal timed paths for all agents (sum of arrival times), within limits.
 
     Parameters
@@ -74,10 +119,17 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
     node_limit : int
         Most high-level nodes to expand.
     max_expansions : int
-        Bound on each low-level search.
+        Bound on each single-agent low-level search.
     incumbent : FleetSolution, optional
         A known conflict-free plan (default: :func:`~uavplan.fleet.prioritized.prioritized`
         with ``try_orders`` and ``seed``); returned when CBS stops early and finds nothing better.
+    merge_threshold : int or None
+        Two groups of agents are merged into one meta-agent when more than this many
+        conflicts between them were split (None: never merge, plain CBS).
+    max_group : int
+        Most agents in one meta-agent.
+    joint_expansions : int
+        Bound on each joint search of a meta-agent.
 
     Returns
     -------
@@ -90,7 +142,8 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
     if incumbent is None:
         incumbent = prioritized(problem, try_orders=try_orders, seed=seed, max_expansions=max_expansions,
                                 time_limit_s=time_limit_s / 2)
-    stats = {"nodes": 0, "generated": 1, "expanded": 0, "bypasses": 0, "lower_bound": 0}
+    stats = {"nodes": 0, "generated": 1, "expanded": 0, "bypasses": 0, "lower_bound": 0, "merges": 0,
+             "pruned_by_limit": 0}
 
     # agents that cannot arrive even alone stay on their pads; they are hard obstacles for the others
     static = ReservationTable(problem)
@@ -111,6 +164,39 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
         else:
             failures[a] = r
     agents = set(root_paths)
+    group: dict = {a: (a,) for a in agents}  # agent -> the sorted members of its group
+
+    def plan(members: tuple, constraints: dict, avoid: Any) -> _Plan:
+        if len(members) == 1:
+            x = members[0]
+            r = spacetime_astar(problem, x, reservations=static, constraints=constraints.get(x), avoid=avoid,
+                                max_expansions=max_expansions)
+            p = _Plan(r.found, {x: r.path} if r.found else {}, r.path.arrival if r.found else 0, r.reason,
+                      r.message, r.expanded, r)
+        else:
+            j = joint_astar(problem, members, reservations=static, constraints=constraints, avoid=avoid,
+                            max_expansions=joint_expansions, deadline=deadline)
+            p = _Plan(j.found, j.paths, j.cost, j.reason, j.message, j.expanded, j)
+        stats["expanded"] += p.expanded
+        if not p.found and p.reason == "limit":
+            stats["pruned_by_limit"] += 1
+        return p
+
+    def inter(conflicts: list) -> list:
+        """The conflicts between agents of different groups (a group's own plan has none)."""
+        return [c for c in conflicts if group[c[1]] != group[c[2]]]
+
+    def updated(conflicts: list, paths: dict, members: tuple) -> list:
+        """The conflicts after a group's paths changed: the others' as before, the group's recomputed."""
+        return sorted([c for c in conflicts if c[1] not in members and c[2] not in members]
+                      + inter(conflicts_between(problem, paths, among=members)))
+
+    def proved(what: str) -> str:
+        """The message of a plan found: optimal, unless a low-level search cut a branch off at its limit."""
+        n = stats["pruned_by_limit"]
+        if not n:
+            return f"optimal: {what}"
+        return f"{what}, but {n} low-level search(es) stopped at their limit: the plan is not proved least"
 
     def best_known(reason: str, lower: int) -> FleetSolution:
         stats["lower_bound"] = lower
@@ -129,18 +215,21 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
                  conflicts_between(problem, root_paths))
     seq = itertools.count()
     open_heap = [(root.cost, len(root.conflicts), next(seq), root)]
+    split_counts: dict = {}  # (agent, agent) -> conflicts between them split so far
+    refused: set = set()  # pairs of groups whose joint search stopped at its limit
     while open_heap:
         cost, _n, _s, node = heapq.heappop(open_heap)
         stats["lower_bound"] = cost
         if incumbent_cost is not None and cost >= incumbent_cost:
             stats["time_s"] = time.perf_counter() - t_start
-            return FleetSolution(incumbent.strategy, incumbent.paths, {**failures, **incumbent.failures}, True,
-                                 f"optimal: CBS's lower bound {cost} reached the cost of the {incumbent.strategy} "
-                                 f"plan", incumbent.order, {**incumbent.stats, **stats})
+            return FleetSolution(incumbent.strategy, incumbent.paths, {**failures, **incumbent.failures},
+                                 not stats["pruned_by_limit"],
+                                 proved(f"CBS's lower bound {cost} reached the cost of the {incumbent.strategy} plan"),
+                                 incumbent.order, {**incumbent.stats, **stats})
         if not node.conflicts:
             stats["time_s"] = time.perf_counter() - t_start
-            return FleetSolution("cbs", node.paths, failures, True,
-                                 f"optimal: CBS found a conflict-free plan after {stats['nodes']} nodes", (), stats)
+            return FleetSolution("cbs", node.paths, failures, not stats["pruned_by_limit"],
+                                 proved(f"CBS found a conflict-free plan after {stats['nodes']} nodes"), (), stats)
         if stats["nodes"] >= node_limit:
             return best_known(f"node limit of {node_limit} reached", cost)
         if time.perf_counter() > deadline:
@@ -148,16 +237,18 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
         stats["nodes"] += 1
         avoid: dict = {}
         # split on a cardinal conflict (both children dearer) if one of the first few is; else semi-cardinal
-        chosen, chosen_rank, bypassed = None, -1, False
-        for t, a, b in _candidates(node.conflicts, CANDIDATES):
-            kids = [(x, *_replan(problem, node, x, t, static, avoid, max_expansions, stats)) for x in (a, b)]
+        chosen, chosen_conflict, chosen_rank, bypassed = None, None, -1, False
+        for conflict in _candidates(node.conflicts, CANDIDATES):
+            t, a, b = conflict
+            kids = [(x, *_replan(problem, node, x, t, group[x], avoid, plan)) for x in (a, b)]
             rank = 0
             for x, _cons, r in kids:
-                dearer = not r.found or r.path.arrival > node.paths[x].arrival
+                members = group[x]
+                dearer = not r.found or r.cost > sum(node.paths[m].arrival for m in members)
                 rank += dearer
                 if not dearer:  # same cost: a bypass if it also has fewer conflicts
-                    paths = {**node.paths, x: r.path}
-                    conflicts = _updated(problem, node.conflicts, paths, x)
+                    paths = {**node.paths, **r.paths}
+                    conflicts = updated(node.conflicts, paths, members)
                     if len(conflicts) < len(node.conflicts):
                         node.paths, node.conflicts = paths, conflicts
                         stats["bypasses"] += 1
@@ -166,18 +257,43 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
             if bypassed:
                 break
             if rank > chosen_rank:
-                chosen, chosen_rank = kids, rank
+                chosen, chosen_conflict, chosen_rank = kids, conflict, rank
             if rank == 2:
                 break
         if bypassed:
             heapq.heappush(open_heap, (node.cost, len(node.conflicts), next(seq), node))
             continue
+        # MA-CBS: two groups that keep meeting are planned together from now on, the search begins anew
+        _t, a, b = chosen_conflict
+        split_counts[a, b] = split_counts.get((a, b), 0) + 1
+        ga, gb = group[a], group[b]
+        if (merge_threshold is not None and len(ga) + len(gb) <= max_group and (ga, gb) not in refused
+                and sum(split_counts.get((min(u, v), max(u, v)), 0) for u in ga for v in gb) > merge_threshold):
+            merged = tuple(sorted(ga + gb))
+            others = [p for y, p in root_paths.items() if y not in merged]
+            r = plan(merged, {}, AvoidanceTable(problem, others))
+            if r.found:
+                for m in merged:
+                    group[m] = merged
+                root_paths = {**root_paths, **r.paths}
+                root = _Node(sum(p.arrival for p in root_paths.values()), root_paths, {},
+                             inter(conflicts_between(problem, root_paths)))
+                stats["merges"] += 1
+                stats["generated"] += 1
+                open_heap = [(root.cost, len(root.conflicts), next(seq), root)]
+                continue
+            if r.reason != "limit":  # the group cannot arrive together even without the others
+                names = ", ".join(repr(problem.agents[m].name) for m in merged)
+                return best_known(f"agents {names} cannot all reach their goals without a conflict ({r.message})",
+                                  cost)
+            refused.add((ga, gb))
         for x, cons, r in chosen:
             if not r.found:
                 continue
-            paths = {**node.paths, x: r.path}
-            conflicts = _updated(problem, node.conflicts, paths, x)
-            child_cost = node.cost - node.paths[x].arrival + r.path.arrival
+            paths = {**node.paths, **r.paths}
+            members = group[x]
+            conflicts = updated(node.conflicts, paths, members)
+            child_cost = node.cost - sum(node.paths[m].arrival for m in members) + r.cost
             child = _Node(child_cost, paths, {**node.constraints, x: cons}, conflicts)
             if not conflicts and (incumbent_cost is None or child_cost < incumbent_cost):
                 incumbent = FleetSolution("cbs", paths, failures, False, "", (), {})
@@ -187,20 +303,16 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
     return best_known("every branch ran out of paths", stats["lower_bound"])
 
 
-def _replan(problem: Any, node: _Node, x: int, t: int, static: Any, avoid: dict, max_expansions: int,
-            stats: dict) -> tuple:
-    """Agent x's best path when it may not do what it did at tick t: (its constraints, the search result).
+def _replan(problem: Any, node: _Node, x: int, t: int, members: tuple, avoid: dict, plan: Any) -> tuple:
+    """Agent x's group replanned when x may not do what it did at tick t: (x's constraints, the plan).
 
-    ``avoid`` caches the avoidance table of the other agents' paths, per agent, for this node.
+    ``avoid`` caches the avoidance table of the other groups' paths, per group, for this node.
     """
     t0, act, _seg = node.paths[x].at(t)
     cons = node.constraints.get(x, _NO_CONSTRAINTS).adding(t0, act, problem.agents[x].goal)
-    if x not in avoid:
-        avoid[x] = AvoidanceTable(problem, [p for y, p in node.paths.items() if y != x])
-    r = spacetime_astar(problem, x, reservations=static, constraints=cons, avoid=avoid[x],
-                        max_expansions=max_expansions)
-    stats["expanded"] += r.expanded
-    return cons, r
+    if members not in avoid:
+        avoid[members] = AvoidanceTable(problem, [p for y, p in node.paths.items() if y not in members])
+    return cons, plan(members, {**node.constraints, x: cons}, avoid[members])
 
 
 def _candidates(conflicts: list, k: int) -> list:
@@ -213,8 +325,3 @@ def _candidates(conflicts: list, k: int) -> list:
             if len(out) == k:
                 break
     return out
-
-
-def _updated(problem: Any, conflicts: list, paths: dict, x: int) -> list:
-    """The conflicts after agent x's path changed: the others' as before, x's recomputed."""
-    return sorted([c for c in conflicts if x not in c[1:]] + conflicts_between(problem, paths, among=[x]))
