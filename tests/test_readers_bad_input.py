@@ -271,3 +271,23 @@ def test_emulate_refuses_a_truth_log_it_cannot_write(tmp_path):
         assert "folder" in line
         missing = tmp_path / "nowhere" / "truth.csv"
         assert_clean_rejection(["emulate", "--port", "0", "--truth-log", missing], [str(missing)])
+
+
+# ------------------------------------------------------------------------------ MovingAI text maps
+def test_movingai_maps_binary_folders_and_huge_headers(tmp_path):
+    from uavplan.world.movingai import load_map, load_scen
+    from uavplan.world.movingai3d import load_3dmap
+
+    binary = tmp_path / "x.map"
+    binary.write_bytes(b"type octile\n\xff\xfe\x00\x01")
+    for load in (load_map, load_scen, load_3dmap):
+        with pytest.raises(MapFormatError, match=r"not text|not UTF-8") as err:
+            load(binary)
+        assert str(binary) in str(err.value)
+        with pytest.raises(MapFormatError, match="is a folder"):
+            load(tmp_path)
+    huge = tmp_path / "huge.3dmap"
+    huge.write_text("voxel 100000 100000 100000\n1 1 1\n")
+    with pytest.raises(MapFormatError, match=r"room of 1e15 voxels .* exceeds the 2e8-voxel limit") as err:
+        load_3dmap(huge)
+    assert str(huge) in str(err.value) and "'voxel'" in str(err.value)

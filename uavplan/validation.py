@@ -247,3 +247,31 @@ class atomic_path:
         else:
             with contextlib.suppress(OSError):
                 self.tmp.unlink()
+
+
+#: the largest text map read [bytes] (the largest MovingAI benchmark maps are some tens of MB)
+MAX_TEXT_BYTES = 256 * 1024 * 1024
+
+
+def read_text_file(path: str | os.PathLike, what: str = "file", max_bytes: int = MAX_TEXT_BYTES) -> str:
+    """The UTF-8 text of ``path``; a missing file, a folder, a file over ``max_bytes`` or one that
+    is not UTF-8 text is a :class:`MapFormatError` naming it."""
+    source = os.fspath(path)
+    p = Path(source)
+    if not p.exists():
+        raise MapFormatError(f"{what} not found", source)
+    if p.is_dir():
+        raise MapFormatError(f"{what} is a folder, not a file", source)
+    try:
+        size = p.stat().st_size
+        if size > max_bytes:
+            raise MapFormatError(f"{what} of {size} bytes exceeds the {max_bytes}-byte limit", source)
+        raw = p.read_bytes()
+    except OSError as exc:
+        raise MapFormatError(f"cannot read the {what}: {exc.strerror or exc}", source) from None
+    if b"\x00" in raw:
+        raise MapFormatError(f"{what} is not text (it holds NUL bytes)", source)
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise MapFormatError(f"{what} is not UTF-8 text (a binary file?)", source) from None

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from uavplan.errors import MapFormatError
+from uavplan.validation import read_text_file
 from uavplan.world.occupancy_grid import OccupancyGrid
 
 PASSABLE = set(".GS")
@@ -39,7 +40,7 @@ def load_map(path: str | Path) -> OccupancyGrid:
     (water is "not passable from terrain", so for a drone planner it is blocked).
     """
     path = str(path)
-    lines = Path(path).read_text().splitlines()
+    lines = read_text_file(path, "map file").splitlines()
     header: dict[str, str] = {}
     i = 0
     while i < len(lines) and lines[i].strip() != "map":
@@ -68,7 +69,7 @@ def load_map(path: str | Path) -> OccupancyGrid:
 def load_scen(path: str | Path) -> list[Scenario]:
     """Read a MovingAI ``.scen`` (version 1) file."""
     path = str(path)
-    lines = Path(path).read_text().splitlines()
+    lines = read_text_file(path, "map file").splitlines()
     if not lines or not lines[0].lower().startswith("version"):
         raise MapFormatError("first line must be 'version 1'", path, "version")
     out = []

@@ -18,7 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from uavplan.errors import MapFormatError
+from uavplan.errors import InvalidInputError, MapFormatError
+from uavplan.validation import read_text_file
+from uavplan.world.voxel_map import check_voxel_count
 
 
 @dataclass(frozen=True)
@@ -64,7 +66,7 @@ def load_3dmap(path: str | Path) -> np.ndarray:
     ((3, 2, 2), 2, True)
     """
     path = str(path)
-    lines = Path(path).read_text().splitlines()
+    lines = read_text_file(path, "map file").splitlines()
     header = lines[0].split() if lines else []
     if len(header) != 4 or header[0].lower() != "voxel":
         raise MapFormatError("first line must be 'voxel X Y Z'", path, "voxel")
@@ -74,6 +76,10 @@ def load_3dmap(path: str | Path) -> np.ndarray:
         raise MapFormatError(f"non-integer map size in {lines[0]!r}", path, "voxel") from None
     if min(shape) <= 0:
         raise MapFormatError(f"map size {shape} must be positive", path, "voxel")
+    try:
+        check_voxel_count(shape)
+    except InvalidInputError as exc:
+        raise MapFormatError(str(exc), path, "voxel") from None
     rows = _fields(path, lines, 1, 3, "x y z")
     try:
         cells = np.array([parts for _n, parts in rows], dtype=np.int64).reshape(-1, 3)
@@ -107,7 +113,7 @@ def load_3dscen(path: str | Path) -> list[VoxelScenario]:
     (2, 1, 1)
     """
     path = str(path)
-    lines = Path(path).read_text().splitlines()
+    lines = read_text_file(path, "map file").splitlines()
     if not lines or lines[0].split()[:2] != ["version", "1"]:
         raise MapFormatError("first line must be 'version 1'", path, "version")
     if len(lines) < 2 or not lines[1].strip():
