@@ -135,3 +135,22 @@ def test_plan_help_states_the_ranges(capsys):
         main(["plan", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "above 0 up to 3600" in text and "0 to 10000" in text and "0 to 4294967295" in text
+
+
+@pytest.mark.parametrize("where", ["folder", "missing-folder"])
+def test_out_that_cannot_be_written_is_refused_before_planning(tmp_path, monkeypatch, where):
+    import uavplan.fleet.cli as plan_cli
+
+    def must_not_plan(*args, **kwargs):
+        raise AssertionError("planned before checking --out")
+
+    monkeypatch.setattr(plan_cli, "plan_fleet", must_not_plan)
+    out = tmp_path if where == "folder" else tmp_path / "missing" / "plan.json"
+    assert_clean_rejection(["plan", str(data_dir() / "environments" / "thesis-1.json"), "--out", str(out)],
+                           ["--out"], leaves_no=[tmp_path / "missing"])
+
+
+def test_a_written_plan_leaves_no_temporary_file(tmp_path):
+    out = tmp_path / "plan.json"
+    assert main(["plan", str(data_dir() / "environments" / "thesis-1.json"), "--out", str(out)]) == 0
+    assert read_plan(out)["drones"] and sorted(p.name for p in tmp_path.iterdir()) == ["plan.json"]

@@ -12,6 +12,7 @@ import sys
 from uavplan.cli_options import integer_in, number_in, one_of
 from uavplan.constraints import CONNECTIVITIES, PRESETS, get_limits
 from uavplan.errors import InvalidInputError
+from uavplan.validation import check_output_file
 from uavplan.fleet.plan_file import plan_to_dict, write_plan
 from uavplan.fleet.planner import plan_fleet
 from uavplan.fleet.report import format_report
@@ -49,6 +50,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     try:
+        if args.out:
+            check_output_file(args.out, "--out")
         room = Room.load(args.room)
         try:
             timed = {"time_limit_s": args.time_limit} if args.strategy != "sequential" else {}

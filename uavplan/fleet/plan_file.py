@@ -97,8 +97,10 @@ def plan_to_dict(report: PlanReport, room_file: str | Path | None = None) -> dic
 
 
 def write_plan(report: PlanReport, path: str | Path, room_file: str | Path | None = None) -> None:
-    """Write the plan file."""
-    Path(path).write_text(compact_json(plan_to_dict(report, room_file)) + "\n")
+    """Write the plan file atomically (a temporary file in the same folder, then renamed)."""
+    from uavplan.validation import atomic_write_text
+
+    atomic_write_text(path, compact_json(plan_to_dict(report, room_file)) + "\n")
 
 
 #: how far a number of the file may lie from the value recomputed from its route [m]
