@@ -12,11 +12,11 @@ import sys
 from uavplan.cli_options import integer_in, number_in, one_of
 from uavplan.constraints import CONNECTIVITIES, PRESETS, get_limits
 from uavplan.errors import InvalidInputError
-from uavplan.validation import check_output_file
 from uavplan.fleet.plan_file import plan_to_dict, write_plan
 from uavplan.fleet.planner import plan_fleet
 from uavplan.fleet.report import format_report
 from uavplan.search.voxel import ENGINES
+from uavplan.validation import check_output_file
 from uavplan.world.rooms import Room, compact_json
 
 EXIT_OK, EXIT_INVALID, EXIT_SOME_FAILED = 0, 2, 3
