@@ -13,8 +13,8 @@ file, whose 26-connected optimum is checked), by:
 ==============  ================================================================  ============
 name            what                                                              diagonals
 ==============  ================================================================  ============
-ours A*         ``uavplan.search.kernel.grid_astar`` (heuristic "auto")           no cutting
-ours Dijkstra   ``uavplan.search.kernel.grid_dijkstra``                           no cutting
+ours A*         ``uavplan.search.kernel.grid.grid_astar`` (heuristic "auto")           no cutting
+ours Dijkstra   ``uavplan.search.kernel.grid.grid_dijkstra``                           no cutting
 reference       ``uavplan.search.astar(GridGraph)``, the readable pure-Python A*   no cutting
 networkx        ``networkx.astar_path_length`` on the graph of allowed moves       no cutting
 scipy           ``scipy.sparse.csgraph.dijkstra`` on the same graph (all targets)  no cutting
@@ -57,7 +57,7 @@ import numpy as np
 
 from uavplan.data import shared_path
 from uavplan.search import astar
-from uavplan.search.kernel import grid_astar, grid_dijkstra
+from uavplan.search.kernel.grid import grid_astar, grid_dijkstra
 from uavplan.world import GridGraph, load_3dmap, load_3dscen
 
 MAX_NONZERO = {6: 1, 18: 2, 26: 3}
@@ -321,7 +321,7 @@ def warm_up_seconds(cold: bool = True) -> dict:
     if not cold:
         return out
     with tempfile.TemporaryDirectory() as cache:
-        code = ("import time, numpy as np; from uavplan.search.kernel import grid_astar; t = time.perf_counter(); "
+        code = ("import time, numpy as np; from uavplan.search.kernel.grid import grid_astar; t = time.perf_counter(); "
                 "[grid_astar(np.zeros((4, 4, 4), bool), (0, 0, 0), (3, 3, 3), c) for c in (6, 26)]; "
                 "print(time.perf_counter() - t)")
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)

@@ -20,8 +20,7 @@ from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 
 from uavplan.errors import CellError, InvalidInputError
 from uavplan.search import astar
-from uavplan.search.kernel import grid_astar, grid_dijkstra
-from uavplan.search.kernel.grid import AUTO
+from uavplan.search.kernel.grid import AUTO, grid_astar, grid_dijkstra
 from uavplan.world import GridGraph
 
 MAX_NONZERO = {4: 1, 8: 2, 6: 1, 18: 2, 26: 3}

@@ -13,7 +13,7 @@ import csv
 import numpy as np
 import pytest
 
-from uavplan.search.kernel import grid_astar
+from uavplan.search.kernel.grid import grid_astar
 from uavplan.world import load_3dmap, load_3dscen, load_map, load_scen
 
 HOG2 = "benchmarks/hog2"

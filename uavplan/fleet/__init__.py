@@ -10,13 +10,12 @@ Public names:
 * :func:`check_fleet`, :class:`FleetCheck`: an independent check of any plan over continuous time;
 * :func:`write_plan`, :func:`read_plan`, :func:`plan_to_dict`: the plan file ``uavplan fly`` reads;
 * :func:`compare`, :func:`random_scenario`: strategy comparisons on generated rooms;
-* :mod:`uavplan.fleet.spacetime`: the space-time model, search, conflict rules and schedules.
+* :mod:`uavplan.fleet.spacetime.model`: the space-time model, search, conflict rules and schedules.
 """
 
 from uavplan.fleet.check import FleetCheck, check_fleet
-from uavplan.fleet.compare import compare
+from uavplan.fleet.compare import STRATEGIES, compare, plan_fleet
 from uavplan.fleet.plan_file import plan_to_dict, read_plan, write_plan
-from uavplan.fleet.planner import STRATEGIES, plan_fleet
 from uavplan.fleet.report import ConnectivityComparison, DroneFailure, DronePlan, PlanReport, Reason, format_report
 from uavplan.fleet.scenarios import Scenario, random_scenario
 

@@ -25,7 +25,8 @@ from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 from uavplan.fleet.check import check_fleet
-from uavplan.fleet.planner import STRATEGIES, plan_fleet
+from uavplan.fleet.plan_schema import STRATEGIES
+from uavplan.fleet.planner import plan_fleet
 
 
 def compare(scenarios: Iterable[Any], strategies: Sequence[str] = STRATEGIES, limits: Any = "tello", *,

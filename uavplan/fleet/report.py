@@ -163,7 +163,7 @@ class PlanReport:
         time-aware one, ``"prioritized"`` or ``"cbs"``, whose separation depends on the drones
         keeping their schedules.
     schedules : dict
-        drone id -> :class:`~uavplan.fleet.spacetime.TimedRoute` of every planned drone under the
+        drone id -> :class:`~uavplan.fleet.spacetime.model.TimedRoute` of every planned drone under the
         step-timing model: for the time-aware strategies the schedule the drones must keep; for
         ``"sequential"`` the times of a flight without waiting (for comparison only).
     optimal : bool

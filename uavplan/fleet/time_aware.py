@@ -8,7 +8,7 @@
     time and node limit (:mod:`uavplan.fleet.cbs`).
 
 Both answer with the same :class:`PlanReport` as the sequential method, with each planned
-drone's schedule (:class:`~uavplan.fleet.spacetime.TimedRoute`), whether the plan is proved
+drone's schedule (:class:`~uavplan.fleet.spacetime.model.TimedRoute`), whether the plan is proved
 optimal and what happened. The public entry is :func:`uavplan.fleet.plan_fleet`.
 
 Bad input is an error naming the drones: repeated ids, more drones than free floor cells, a

@@ -23,7 +23,7 @@ from uavplan.search.astar import astar
 from uavplan.search.dijkstra import dijkstra
 from uavplan.search.grassfire import grassfire
 from uavplan.search.heuristics import HEURISTICS, euclidean, manhattan, octile, zero
-from uavplan.search.kernel import grid_astar, grid_dijkstra
+from uavplan.search.kernel.grid import grid_astar, grid_dijkstra
 from uavplan.search.result import SearchResult
 
 __all__ = [

@@ -1,4 +1,4 @@
-"""The compiled search loop behind :func:`uavplan.search.kernel.grid_astar` (numba).
+"""The compiled search loop behind :func:`uavplan.search.kernel.grid.grid_astar` (numba).
 
 Everything here works on flat (C-order) indices into the caller's occupancy array, read
 in place: nothing of the map's size is copied. A 2D map is a 3D one whose third axis has
@@ -64,7 +64,7 @@ START = 255  # parent code of the start cell
 EXHAUSTED, FOUND, TRACE_FULL = 0, 1, 2  # search statuses
 LEVELS = 4  # f levels in the bucket ring: a unit step adds at most 2 to f
 
-# Heuristic codes (see uavplan.search.kernel.HEURISTIC_CODES).
+# Heuristic codes (see uavplan.search.kernel.grid.HEURISTIC_CODES).
 H_ZERO, H_MANHATTAN, H_EUCLIDEAN, H_OCTILE, H_FACE = 0, 1, 2, 3, 4
 
 # The same float64 constants as uavplan.search.heuristics, so h is bit-identical.
