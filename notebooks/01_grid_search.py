@@ -28,8 +28,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from uavplan.search import astar, dijkstra, grassfire
-from uavplan.viz.figures import save_figure
-from uavplan.viz.grid import plot_counts, plot_grid, plot_route_3d, plot_search, plot_wave
+from uavplan.viz import plot_counts, plot_grid, plot_grid_route_3d, plot_search, plot_wave, save_figure
 from uavplan.world import OccupancyGrid
 
 rows = [
@@ -96,7 +95,7 @@ save_figure(ax.figure, "01_visited_counts")
 height = 1.0
 waypoints = np.array([(*grid.cell_center(c), height) for c in ast.path])
 print(waypoints[:4], "...")
-ax = plot_route_3d(grid, ast.path, height, title="Fig. 39: grid route at 1 m")
+ax = plot_grid_route_3d(grid, ast.path, height, title="Fig. 39: grid route at 1 m")
 save_figure(ax.figure, "01_fig39_route_3d")
 
 # %% [markdown]

@@ -24,8 +24,7 @@ import matplotlib.pyplot as plt
 import networkx as nx
 
 from uavplan.search import astar, dijkstra
-from uavplan.viz.figures import save_figure
-from uavplan.viz.graph import plot_weighted_graph
+from uavplan.viz import plot_weighted_graph, save_figure
 
 G = nx.Graph()
 G.add_weighted_edges_from([

@@ -38,10 +38,8 @@ from shapely.geometry import LineString, Polygon, box
 
 from uavplan.decompose import lift, plan, roadmap, vertical_decomposition
 from uavplan.search import dijkstra
-from uavplan.viz.decomposition import plot_cells, plot_map, plot_roadmap, plot_route, plot_route_3d
-from uavplan.viz.figures import save_figure
-from uavplan.world import OccupancyGrid
-from uavplan.world.polygon_map import PolygonMap
+from uavplan.viz import plot_cells, plot_lifted_route, plot_map, plot_roadmap, plot_route, save_figure
+from uavplan.world import OccupancyGrid, PolygonMap
 
 obstacles = {
     "shelf": [(70, 200), (120, 200), (120, 160), (100, 150), (95, 170), (70, 160)],  # not convex
@@ -114,7 +112,7 @@ waypoints = lift(route_plan.route, 100)  # cm
 turns = np.degrees(np.abs(np.diff(np.unwrap(np.arctan2(*np.diff(waypoints[:, 1::-1], axis=0).T)))))
 print(waypoints[:3], "...")
 print(f"sharpest turn: {turns.max():.0f} degrees")
-ax = plot_route_3d(room, waypoints, obstacle_height=150, title="Fig. 31: the route flown at 1 m")
+ax = plot_lifted_route(room, waypoints, obstacle_height=150, title="Fig. 31: the route flown at 1 m")
 save_figure(ax.figure, "03_fig31_route_3d")
 
 # %% [markdown]

@@ -33,11 +33,9 @@ import matplotlib.pyplot as plt
 
 from uavplan.constraints import TELLO, THESIS
 from uavplan.data import path as data_path
-from uavplan.route.check import check_route
-from uavplan.route.plan import plain_astar, plan_route
-from uavplan.viz.figures import save_figure
-from uavplan.viz.voxels import neighbour_voxels, plot_neighbours, plot_voxel_room, render_room, vedo_usable
-from uavplan.world.rooms import Room
+from uavplan.route import check_route, grid_search, plan_route
+from uavplan.viz import neighbour_voxels, plot_neighbours, plot_voxel_room, render_room, save_figure, vedo_usable
+from uavplan.world import Room
 
 room = Room.load(data_path("environments", "thesis-2.json"))
 vm = room.voxel_map
@@ -68,7 +66,7 @@ print(counts)
 # reference A* keeps its trace: the voxels it expanded (took off the open list) and queued.
 
 # %%
-plain = plain_astar(vm, (1, 0, 0), (4, 1, 3))
+plain = grid_search(vm, (1, 0, 0), (4, 1, 3), engine="reference")
 print("route:", plain.path)
 print(f"cost {plain.cost:g} voxels; {plain.n_expanded} voxels expanded, {len(plain.queued)} queued")
 print("problems for a drone:")
@@ -95,12 +93,12 @@ routes = {}
 for name, limits in (("tello", TELLO), ("thesis", THESIS)):
     r = plan_route(vm, (1, 0), (4, 1), limits)
     routes[name] = r
-    print(f"{name:>6}: {len(r.route)} voxels, {(r.cost + 1) * vm.voxel_size:g} m from floor to floor, "
+    print(f"{name:>6}: {len(r.path)} voxels, {(r.cost + 1) * vm.voxel_size:g} m from floor to floor, "
           f"take-off layer {r.band.takeoff_layer}, cruise layers {r.band.min_layer}-{r.band.max_layer}")
-    print("        ", r.route)
-    assert check_route(r.route, vm, limits, (1, 0), (4, 1)) == []
+    print("        ", r.path)
+    assert check_route(r.path, vm, limits, (1, 0), (4, 1)) == []
 
-fig = render_room(vm, {"plain A* (Fig. 42)": vm.centers(plain.path), "constrained (Fig. 44)": routes["tello"].route},
+fig = render_room(vm, {"plain A* (Fig. 42)": vm.centers(plain.path), "constrained (Fig. 44)": routes["tello"].path},
                   pads=[(1, 0), (4, 1)], title="Fig. 44: plain A* against the constrained route")
 save_figure(fig, "04_fig44_constrained")
 
@@ -131,7 +129,7 @@ lengths = {}
 for connectivity in (6, 18, 26):
     r = plan_route(vm, (1, 0), (4, 1), TELLO.with_connectivity(connectivity))
     lengths[connectivity] = (r.cost + 1) * vm.voxel_size
-    assert check_route(r.route, vm, TELLO.with_connectivity(connectivity)) == []
+    assert check_route(r.path, vm, TELLO.with_connectivity(connectivity)) == []
     print(f"{connectivity:>2} neighbours: {lengths[connectivity]:.3f} m, "
           f"{100 * (1 - lengths[connectivity] / lengths[6]):.1f} % shorter than 6")
 
@@ -143,8 +141,8 @@ assert counts == {6: 6, 18: 18, 26: 26}
 assert plain.cost == 7 and plain.path[1] == (2, 0, 0)  # Fig. 42: the Manhattan distance, along the floor
 assert check_route(plain.path, vm, TELLO) != []
 tello = routes["tello"]
-assert tello.route[:3] == ((1, 0, 0), (1, 0, 1), (1, 0, 2))  # climbs straight to the 1.25 m layer
-assert tello.route[-2:] == ((4, 1, 1), (4, 1, 0))  # lands from the 0.75 m layer
+assert tello.path[:3] == ((1, 0, 0), (1, 0, 1), (1, 0, 2))  # climbs straight to the 1.25 m layer
+assert tello.path[-2:] == ((4, 1, 1), (4, 1, 0))  # lands from the 0.75 m layer
 assert (tello.cost + 1) * 0.5 == 4.5 and routes["thesis"].cost == tello.cost
 kernel, reference = timings["kernel"][0], timings["reference"][0]
 assert kernel.route == reference.route and kernel.cost == reference.cost

@@ -35,12 +35,9 @@ from uavplan.constraints import TELLO, THESIS, FlightLimits
 from uavplan.data import path as data_path
 from uavplan.data import shared_path
 from uavplan.fleet import Reason, format_report, plan_fleet
-from uavplan.route.check import check_route, separation_problems
-from uavplan.route.waypoints import merge_collinear
-from uavplan.viz.figures import save_figure
-from uavplan.viz.voxels import pads_of, render_room
-from uavplan.world.rooms import DroneTask, Room
-from uavplan.world.voxel_map import VoxelMap
+from uavplan.route import check_route, merge_collinear, separation_problems
+from uavplan.viz import pads_of, render_room, save_figure
+from uavplan.world import DroneTask, Room, VoxelMap
 
 rooms = {n: Room.load(data_path("environments", f"thesis-{n}.json")) for n in (1, 2, 3)}
 thesis_tables = {1: "V", 2: "VII", 3: "IX"}

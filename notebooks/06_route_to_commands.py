@@ -40,12 +40,11 @@ import pandas as pd
 from uavplan.data import path as data_path
 from uavplan.data import shared_path
 from uavplan.fleet import plan_fleet
-from uavplan.flight.fleet import emulated_fleet, fly_fleet
+from uavplan.flight import emulated_fleet, fly_fleet
 from uavplan.mission import Geofence, to_mission
 from uavplan.sdk import COMMANDS, DEFAULT_TIMING, replay
-from uavplan.viz.figures import save_figure
-from uavplan.viz.state_machine import plot_state_machine
-from uavplan.world.rooms import Room
+from uavplan.viz import plot_state_machine, save_figure
+from uavplan.world import Room
 
 FAST = os.environ.get("UAVPLAN_FAST") == "1"
 TIME_SCALE = 10.0 if FAST else 5.0

@@ -31,7 +31,7 @@ import numpy as np
 
 import uavplan.data
 from uavplan.ui import ControlPad, DroneSetup, EnvironmentBuilder, FlightPanel, PlanView
-from uavplan.world.rooms import Room
+from uavplan.world import Room
 
 FAST = os.environ.get("UAVPLAN_FAST") == "1"  # under test: the emulator runs faster, nothing else changes
 

@@ -36,10 +36,8 @@ import tempfile
 
 from uavplan.experiments import EXPERIMENT_DRIFT, FlightSession, plan_room, remove_flight
 from uavplan.reproduce import save_table, tables_dir
-from uavplan.telemetry.export import read_flight
-from uavplan.telemetry.reference import Reference
-from uavplan.viz.figures import save_figure
-from uavplan.viz.live import LiveSupervisor
+from uavplan.telemetry import Reference, read_flight
+from uavplan.viz import LiveSupervisor, save_figure
 
 FAST = os.environ.get("UAVPLAN_FAST") == "1"
 TIME_SCALE = 5.0 if FAST else 2.0  # emulated seconds per wall second (1 is real time)

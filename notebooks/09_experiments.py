@@ -54,18 +54,15 @@ from uavplan.experiments import (
     style_comparison,
 )
 from uavplan.reproduce import save_table, tables_dir
-from uavplan.telemetry.analysis import analyze
-from uavplan.telemetry.odometry import error_growth, odometry_error
-from uavplan.telemetry.reference import Reference
-from uavplan.telemetry.thesis_results import FIGURE_ONLY, thesis_tables
-from uavplan.viz.figures import save_figure
-from uavplan.viz.flight import (
+from uavplan.telemetry import FIGURE_ONLY, Reference, analyze, error_growth, odometry_error, thesis_tables
+from uavplan.viz import (
     plot_flight_times,
     plot_heights,
     plot_odometry_error,
     plot_rmse,
     plot_style_rmse,
     plot_trajectories,
+    save_figure,
 )
 
 FAST = os.environ.get("UAVPLAN_FAST") == "1"

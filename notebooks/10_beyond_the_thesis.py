@@ -44,21 +44,24 @@ import numpy as np
 from uavplan.constraints import TELLO, FlightLimits
 from uavplan.data import path as data_path
 from uavplan.data import shared_path
-from uavplan.fleet import STRATEGIES, plan_fleet
-from uavplan.fleet.cbs import cbs
-from uavplan.fleet.check import check_fleet, pair_gaps
-from uavplan.fleet.compare import compare, markdown_table, summarise
-from uavplan.fleet.mapf import MapfInstance
-from uavplan.fleet.prioritized import prioritized
-from uavplan.fleet.scenarios import random_scenario
-from uavplan.fleet.spacetime.schedule import step_timing
-from uavplan.flight.fleet import emulated_fleet
-from uavplan.flight.schedule_gate import closest_approach, fly_timed, separation_of, true_tracks
-from uavplan.mission.scheduled import timed_missions
-from uavplan.viz.figures import save_figure
-from uavplan.viz.schedules import plot_separation, plot_strategy_comparison
-from uavplan.viz.voxels import pads_of, plot_voxel_room
-from uavplan.world.rooms import Room
+from uavplan.fleet import (
+    STRATEGIES,
+    MapfInstance,
+    cbs,
+    check_fleet,
+    compare,
+    markdown_table,
+    pair_gaps,
+    plan_fleet,
+    prioritized,
+    random_scenario,
+    summarise,
+)
+from uavplan.fleet.spacetime import step_timing
+from uavplan.flight import closest_approach, emulated_fleet, fly_timed, separation_of, true_tracks
+from uavplan.mission import timed_missions
+from uavplan.viz import pads_of, plot_separation, plot_strategy_comparison, plot_voxel_room, save_figure
+from uavplan.world import Room
 
 FAST = os.environ.get("UAVPLAN_FAST") == "1"
 room3 = Room.load(data_path("environments", "thesis-3.json"))

@@ -58,7 +58,7 @@ def test_vertex_touching_the_floor_pinches_the_room():
     assert len(d.cells) == 4 and [(b.left, b.right) for b in d.boundaries] == [(0, 1), (2, 3)]
     p = plan(room, (0.5, 1), (3.5, 1))
     assert not p.found and p.route == () and math.isinf(p.length)
-    assert "cannot be reached" in p.search.reason
+    assert p.search.reason == "unreachable" and "cannot be reached" in p.search.message
 
 
 def test_many_vertices_on_one_vertical_line():

@@ -46,10 +46,10 @@ def test_cells_roadmap_and_route_figures():
 def test_route_3d_extrudes_every_obstacle():
     import matplotlib.pyplot as plt
 
-    from uavplan.viz.decomposition import plot_route_3d
+    from uavplan.viz.decomposition import plot_lifted_route
 
     waypoints = lift(plan(ROOM, (10, 150), (180, 10)).route, 100)
-    ax = plot_route_3d(ROOM, waypoints, obstacle_height=150)
+    ax = plot_lifted_route(ROOM, waypoints, obstacle_height=150)
     ax.figure.canvas.draw()  # a 3D collection has its (projected) paths once drawn
     faces = ax.collections[0]
     assert len(faces.get_paths()) == sum(2 + len(vs) for vs in ROOM.obstacles)  # floor, top, walls

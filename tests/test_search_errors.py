@@ -69,7 +69,7 @@ def test_unreachable_goal_is_a_result_not_an_error(search):
     blocked[:, 2] = True
     r = search(GridGraph(blocked, 4), (0, 0), (4, 4))
     assert not r.found and r.path == [] and r.cost == float("inf")
-    assert "(4, 4)" in r.reason
+    assert r.reason == "unreachable" and "(4, 4)" in r.message
     assert set(r.expanded) == {(i, j) for i in range(5) for j in range(2)} or r.algorithm == "grassfire"
 
 

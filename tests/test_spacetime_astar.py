@@ -126,4 +126,4 @@ def test_failures_say_why():
     assert not r.found and r.reason == "blocked" and r.blockers == ("first",)
     big = GridProblem(np.zeros((30, 30), bool), [(0, 0)], [(29, 29)])
     r = spacetime_astar(big, 0, max_expansions=10)
-    assert not r.found and r.reason == "limit" and r.expanded == 10
+    assert not r.found and r.reason == "limit" and r.n_expanded == 10

@@ -39,8 +39,11 @@ def test_every_strategy_plans_the_thesis_rooms_without_conflict(n, limits):
             if strategy == "sequential":  # flown without waiting: take-off 6 s, 1 s a voxel, landing 3 s
                 cruise_moves = plan.moves - 2 - 1  # the climb to layer 2 and the descent from layer 1 excluded
                 assert r.schedules[k].arrival_s == 6 + cruise_moves + 3
-            else:
-                assert r.schedules[k].arrival_s == plan.predicted_time_s
+            else:  # one meaning for every strategy: the mission's time, plus the schedule's waits
+                alone = timed_route_from_route(k, plan.route, room.voxel_map, r.limits)
+                waits = r.schedules[k].arrival_s - alone.arrival_s
+                mission = predicted_time_s(plan.waypoints_m, r.limits, landing_height_m=plan.descent_m)
+                assert plan.predicted_time_s == pytest.approx(mission + waits) and waits >= 0
     assert reports["cbs"].optimal
     for other in ("sequential", "prioritized"):
         assert reports["cbs"].sum_of_costs_s <= reports[other].sum_of_costs_s

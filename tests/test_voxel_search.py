@@ -13,7 +13,7 @@ from tests.voxel_oracle import constrained_cost, plain_cost, takeoff_layer
 from uavplan.constraints import TELLO, THESIS, FlightLimits
 from uavplan.errors import InvalidInputError
 from uavplan.route.check import check_route
-from uavplan.route.plan import COLUMN_BLOCKED, NO_ROUTE, OUTSIDE_ROOM, plain_astar, plan_route
+from uavplan.route.plan import COLUMN_BLOCKED, NO_ROUTE, OUTSIDE_ROOM, grid_search, plan_route
 from uavplan.world.voxel_map import VoxelMap
 
 PRESETS = {"tello": TELLO, "thesis": THESIS}
@@ -48,8 +48,8 @@ def test_constrained_cost_equals_independent_shortest_path(case):
         assert r.found == math.isfinite(expected), (engine, r.message)
         if r.found:
             assert r.cost == pytest.approx(expected, abs=1e-9)
-            assert check_route(r.route, vm, limits, start, goal) == []
-            steps = sum(math.dist(a, b) for a, b in zip(r.route, r.route[1:]))
+            assert check_route(r.path, vm, limits, start, goal) == []
+            steps = sum(math.dist(a, b) for a, b in zip(r.path, r.path[1:]))
             assert steps == pytest.approx(r.cost)
 
 
@@ -62,18 +62,18 @@ def test_kernel_and_reference_agree(case):
     if a.found:
         assert a.cost == pytest.approx(b.cost, abs=1e-9)
         if limits.connectivity == 6:  # same heuristic and tie-breaking: the same route
-            assert a.route == b.route
+            assert a.path == b.path
 
 
 @given(st.integers(0, 2**32 - 1), st.sampled_from([6, 18, 26]), st.sampled_from([0.1, 0.3]))
-def test_plain_astar_equals_independent_shortest_path(seed, connectivity, density):
+def test_grid_search_equals_independent_shortest_path(seed, connectivity, density):
     rng = np.random.default_rng(seed)
     blocked = rng.random((8, 7, 5)) < density
     start, goal = (0, 0, 0), (7, 6, 4)
     blocked[start] = blocked[goal] = False
     expected = plain_cost(blocked, start, goal, connectivity)
     for engine in ("kernel", "reference"):
-        r = plain_astar(blocked, start, goal, connectivity, engine=engine)
+        r = grid_search(blocked, start, goal, connectivity, engine=engine, trace=True)
         assert r.found == math.isfinite(expected)
         if r.found:
             assert r.cost == pytest.approx(expected)
@@ -82,13 +82,13 @@ def test_plain_astar_equals_independent_shortest_path(seed, connectivity, densit
 def test_plain_route_slides_along_the_floor_but_constrained_one_climbs_first():
     # Fig. 42 against Fig. 44: an empty thesis-sized room, start (1, 0, 0), goal (4, 1, 3)
     vm = VoxelMap(np.zeros((6, 6, 4), bool), 0.5)
-    plain = plain_astar(vm, (1, 0, 0), (4, 1, 3))
+    plain = grid_search(vm, (1, 0, 0), (4, 1, 3), engine="reference")
     assert plain.cost == 7.0  # 3 + 1 + 3 steps, Manhattan
     assert plain.path[1][2] == 0  # its first move stays on the floor layer
     assert check_route(plain.path, vm, TELLO) != []
     r = plan_route(vm, (1, 0), (4, 1), TELLO)
-    assert r.route[:3] == ((1, 0, 0), (1, 0, 1), (1, 0, 2))
-    assert r.route[-2:] == ((4, 1, 1), (4, 1, 0))
+    assert r.path[:3] == ((1, 0, 0), (1, 0, 1), (1, 0, 2))
+    assert r.path[-2:] == ((4, 1, 1), (4, 1, 0))
     # climb 2, across 3 + 1, down 1 to the landing layer, descend 1
     assert r.cost == 2 + 4 + 1 + 1
 
@@ -98,8 +98,8 @@ def test_support_rule_keeps_a_free_voxel_under_the_route():
     vm = VoxelMap.from_voxels((6, 1, 4), [(2, 0, 1)], 0.5)
     tello = plan_route(vm, (0, 0), (5, 0), TELLO)
     thesis = plan_route(vm, (0, 0), (5, 0), THESIS)
-    assert (2, 0, 2) in tello.route
-    assert (2, 0, 2) not in thesis.route and (2, 0, 3) in thesis.route
+    assert (2, 0, 2) in tello.path
+    assert (2, 0, 2) not in thesis.path and (2, 0, 3) in thesis.path
     assert thesis.cost == tello.cost + 2
 
 
@@ -125,7 +125,7 @@ def test_blocked_columns_say_which(voxel, role, what):
 def test_a_voxel_above_the_descent_column_is_not_part_of_it():
     vm = VoxelMap.from_voxels((4, 4, 4), [(3, 3, 2), (3, 3, 3)], 0.5)
     r = plan_route(vm, (0, 0), (3, 3), TELLO)
-    assert r.found and r.route[-2:] == ((3, 3, 1), (3, 3, 0))
+    assert r.found and r.path[-2:] == ((3, 3, 1), (3, 3, 0))
 
 
 def test_no_route_when_a_wall_closes_the_band():
@@ -133,7 +133,7 @@ def test_no_route_when_a_wall_closes_the_band():
     blocked[3, :, 1:] = True  # a wall from 0.5 m up: only the floor layer stays open
     r = plan_route(VoxelMap(blocked, 0.5), (0, 0), (5, 0), TELLO)
     assert (r.found, r.reason) == (False, NO_ROUTE)
-    assert plain_astar(blocked, (0, 0, 0), (5, 0, 0)).found  # plain A* crawls under it
+    assert grid_search(blocked, (0, 0, 0), (5, 0, 0)).found  # plain A* crawls under it
 
 
 def test_bad_limits_for_the_room_are_errors():
@@ -152,6 +152,6 @@ def test_bad_limits_for_the_room_are_errors():
 def test_custom_limits_change_the_layers():
     high = FlightLimits(name="high", takeoff_height_m=1.5, min_height_m=1.2, max_height_m=1.8)
     r = plan_route(VoxelMap(np.zeros((4, 1, 6), bool), 0.5), (0, 0), (3, 0), high)
-    assert {v[2] for v in r.route[3:-3]} <= {2, 3}  # take-off layer 3 (1.75 m), landing layer 2 (1.25 m)
-    assert r.route[:4] == tuple((0, 0, k) for k in range(4))
-    assert r.route[-3:] == ((3, 0, 2), (3, 0, 1), (3, 0, 0))
+    assert {v[2] for v in r.path[3:-3]} <= {2, 3}  # take-off layer 3 (1.75 m), landing layer 2 (1.25 m)
+    assert r.path[:4] == tuple((0, 0, k) for k in range(4))
+    assert r.path[-3:] == ((3, 0, 2), (3, 0, 1), (3, 0, 0))

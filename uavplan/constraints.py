@@ -51,6 +51,11 @@ from dataclasses import dataclass
 
 from uavplan.errors import InvalidInputError
 
+__all__ = [
+    "CONNECTIVITIES", "PRESETS", "TELLO", "TELLO_TAKEOFF_HEIGHT_M", "THESIS", "FlightLimits", "LayerBand",
+    "resolve_limits",
+]
+
 _EPS = 1e-9
 _GO_ROUNDING_M = 0.01  # waypoints are rounded to whole cm, so a `go` coordinate may come out 1 cm short
 CONNECTIVITIES = (6, 18, 26)

@@ -13,6 +13,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+__all__ = ["REPO_ROOT", "data_dir", "path", "shared_dir", "shared_path"]
+
 _PACKAGE = Path(__file__).resolve().parent
 REPO_ROOT = _PACKAGE.parent
 

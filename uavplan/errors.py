@@ -7,6 +7,8 @@ A search that simply finds no route is *not* an error: it returns a result with
 
 from __future__ import annotations
 
+__all__ = ["CellError", "InvalidInputError", "MapFormatError", "UavplanError"]
+
 
 class UavplanError(Exception):
     """Base class of every error raised by uavplan."""

@@ -31,6 +31,12 @@ from typing import Any
 from uavplan.mission import missions_for
 from uavplan.tello.emulator import Drift
 
+__all__ = [
+    "EXPERIMENT_DRIFT", "THESIS_ROOMS", "FlightSession", "RecordedFlight", "fly_recorded", "mission_metadata",
+    "plan_room", "remove_flight", "results_table", "route_comparison", "run_experiments", "send_times",
+    "style_comparison",
+]
+
 #: the drift of the experiments (see the module notes): 1 cm/√s position walk per axis,
 #: 0.5 cm/√s vertical, 0.3 °/√s heading walk, 0.2 °/s heading drift, 3 % length error per move
 EXPERIMENT_DRIFT = Drift(position=1.0, vertical=0.5, heading=0.3, heading_rate=0.2, scale=0.03)

@@ -33,6 +33,8 @@ from typing import Any
 
 from uavplan.data import REPO_ROOT
 
+__all__ = ["TABLES_ENV", "markdown_table", "notebooks_dir", "save_table", "tables_dir"]
+
 TABLES_ENV = "UAVPLAN_TABLES"
 
 

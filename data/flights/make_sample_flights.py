@@ -15,6 +15,7 @@ prints their tables.
 from pathlib import Path
 
 from uavplan.telemetry.experiments import EXPERIMENT_DRIFT, fly_recorded, plan_room, remove_flight
+
 from uavplan.tello.emulator import Drift
 
 HERE = Path(__file__).resolve().parent

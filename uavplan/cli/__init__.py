@@ -1,7 +1,10 @@
-"""The ``uavplan`` command line: ``uavplan plan | emulate | fly | analyze | reproduce | bench``.
+"""The ``uavplan`` command line: ``uavplan plan | emulate | fly | analyze | reproduce``.
 
-Each subcommand lives in the module that owns the capability and exposes two functions,
-``add_arguments(parser)`` and ``run(args) -> int``; this file only dispatches, so the
+Public names: :func:`main`, :func:`build_parser`, :data:`COMMANDS`, :func:`input_error_message`.
+
+Each subcommand is a thin module of this package (``uavplan.cli.plan``, ``.fly``, ``.emulate``,
+``.analyze``) over the public API, at the top of the layers so that it may use any of them; each
+exposes ``add_arguments(parser)`` and ``run(args) -> int``, and this file only dispatches, so the
 command line never imports more than the one subcommand it runs.
 
 Exit codes: 0 success, 2 invalid input (one line on stderr naming the file and field),
@@ -23,6 +26,8 @@ from uavplan.errors import InvalidInputError
 
 EXIT_INVALID = 2
 
+__all__ = ["COMMANDS", "build_parser", "input_error_message", "main"]
+
 #: subcommand -> (module, one-line help). A module that does not exist yet is left out.
 COMMANDS: dict[str, tuple[str, str]] = {
     "plan": ("uavplan.cli.plan", "plan routes for every drone of a room file"),
@@ -30,7 +35,6 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "fly": ("uavplan.cli.fly", "fly a plan on the emulator or on real drones"),
     "analyze": ("uavplan.cli.analyze", "analyse a recorded flight"),
     "reproduce": ("uavplan.reproduce", "reproduce the thesis: run every notebook and experiment"),
-    "bench": ("uavplan.bench", "run the benchmarks side by side with peer libraries"),
 }
 
 

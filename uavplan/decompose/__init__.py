@@ -13,6 +13,11 @@ height (Fig. 31).
 >>> route = plan(room, (10, 180), (180, 10)).route
 >>> lift(route, 100)[0].tolist()
 [10.0, 180.0, 100.0]
+
+Public names: :func:`vertical_decomposition` (the sweep) gives a :class:`CellDecomposition` of
+:class:`Trapezoid` cells and their :class:`Boundary` sides (each edge an :class:`EdgeRef`, the room's
+walls :data:`WORKSPACE`); :func:`roadmap` joins them; :func:`plan` searches it and returns a
+:class:`RoutePlan`; :func:`lift` flies a route at one height.
 """
 
 from uavplan.decompose.cells import WORKSPACE, Boundary, CellDecomposition, EdgeRef, Trapezoid

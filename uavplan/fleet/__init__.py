@@ -8,19 +8,27 @@ Public names:
   id, the strategy, and each drone's schedule; :class:`Reason` codes why a drone failed;
   :class:`ConnectivityComparison`; :func:`format_report` prints it;
 * :func:`check_fleet`, :class:`FleetCheck`: an independent check of any plan over continuous time;
+  :func:`pair_gaps`: the gaps between two schedules in time;
 * :func:`write_plan`, :func:`read_plan`, :func:`plan_to_dict`: the plan file ``uavplan fly`` reads;
-* :func:`compare`, :func:`random_scenario`: strategy comparisons on generated rooms;
-* :mod:`uavplan.fleet.spacetime.model`: the space-time model, search, conflict rules and schedules.
+* :func:`compare`, :func:`summarise`, :func:`markdown_table`, :func:`random_scenario`, :class:`Scenario`:
+  strategy comparisons on generated rooms; :class:`MapfInstance`: the MAPF benchmark instances;
+* :func:`cbs`, :func:`prioritized`: the two space-time planners on any space-time problem (a 2D
+  :class:`~uavplan.fleet.spacetime.GridProblem` or a room's :class:`~uavplan.fleet.spacetime.VoxelProblem`);
+* :mod:`uavplan.fleet.spacetime`: the space-time model, search, conflict rules and schedules.
 """
 
-from uavplan.fleet.check import FleetCheck, check_fleet
-from uavplan.fleet.compare import STRATEGIES, compare, plan_fleet
+from uavplan.fleet.cbs import cbs
+from uavplan.fleet.check import FleetCheck, check_fleet, pair_gaps
+from uavplan.fleet.compare import compare, markdown_table, summarise
+from uavplan.fleet.mapf import MapfInstance
 from uavplan.fleet.plan_file import plan_to_dict, read_plan, write_plan
+from uavplan.fleet.planner import STRATEGIES, plan_fleet
+from uavplan.fleet.prioritized import prioritized
 from uavplan.fleet.report import ConnectivityComparison, DroneFailure, DronePlan, PlanReport, Reason, format_report
 from uavplan.fleet.scenarios import Scenario, random_scenario
 
 __all__ = [
-    "STRATEGIES", "ConnectivityComparison", "DroneFailure", "DronePlan", "FleetCheck", "PlanReport", "Reason",
-    "Scenario", "check_fleet", "compare", "format_report", "plan_fleet", "plan_to_dict", "random_scenario",
-    "read_plan", "write_plan",
+    "STRATEGIES", "ConnectivityComparison", "DroneFailure", "DronePlan", "FleetCheck", "MapfInstance", "PlanReport",
+    "Reason", "Scenario", "cbs", "check_fleet", "compare", "format_report", "markdown_table", "pair_gaps",
+    "plan_fleet", "plan_to_dict", "prioritized", "random_scenario", "read_plan", "summarise", "write_plan",
 ]

@@ -158,7 +158,7 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
             continue
         r = spacetime_astar(problem, a, reservations=static, avoid=AvoidanceTable(problem, list(root_paths.values())),
                             max_expansions=max_expansions)
-        stats["expanded"] += r.expanded
+        stats["expanded"] += r.n_expanded
         if r.found:
             root_paths[a] = r.path
         else:
@@ -172,11 +172,11 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
             r = spacetime_astar(problem, x, reservations=static, constraints=constraints.get(x), avoid=avoid,
                                 max_expansions=max_expansions)
             p = _Plan(r.found, {x: r.path} if r.found else {}, r.path.arrival if r.found else 0, r.reason,
-                      r.message, r.expanded, r)
+                      r.message, r.n_expanded, r)
         else:
             j = joint_astar(problem, members, reservations=static, constraints=constraints, avoid=avoid,
                             max_expansions=joint_expansions, deadline=deadline)
-            p = _Plan(j.found, j.paths, j.cost, j.reason, j.message, j.expanded, j)
+            p = _Plan(j.found, j.paths, j.cost, j.reason, j.message, j.n_expanded, j)
         stats["expanded"] += p.expanded
         if not p.found and p.reason == "limit":
             stats["pruned_by_limit"] += 1

@@ -79,7 +79,7 @@ def plan_fleet(voxel_map: Any, drones: Iterable[Any], limits: FlightLimits | str
         Bound on each space-time search.
     timing : StepTiming, optional
         The step-timing model of the schedules (default
-        :func:`~uavplan.fleet.spacetime.model.step_timing`).
+        :func:`~uavplan.fleet.spacetime.step_timing`).
 
     Returns
     -------

@@ -114,7 +114,7 @@ def plan_in_order(problem: Any, order: Sequence[int], max_expansions: int = MAX_
             if a in failures:
                 continue
             r = spacetime_astar(problem, a, reservations=table, max_expansions=max_expansions)
-            expanded += r.expanded
+            expanded += r.n_expanded
             if r.found:
                 paths[a] = r.path
                 table.add_path(r.path)

@@ -54,7 +54,10 @@ class DronePlan:
     moves : int
         Voxel steps of the route (``len(route) - 1``).
     predicted_time_s : float
-        The time of its SDK mission (:func:`uavplan.fleet.flight_time.predicted_time_s`) [s].
+        The flight time of its SDK mission, from ``command`` to the reply of ``land``
+        (:func:`uavplan.fleet.flight_time.predicted_time_s`: compact style, a Tello's 0.8 m
+        take-off) [s], for every strategy; for the time-aware ones plus the time its schedule
+        makes it wait.
     connectivity : int
         Moves used by the cruise search.
     n_expanded : int
@@ -163,7 +166,7 @@ class PlanReport:
         time-aware one, ``"prioritized"`` or ``"cbs"``, whose separation depends on the drones
         keeping their schedules.
     schedules : dict
-        drone id -> :class:`~uavplan.fleet.spacetime.model.TimedRoute` of every planned drone under the
+        drone id -> :class:`~uavplan.fleet.spacetime.TimedRoute` of every planned drone under the
         step-timing model: for the time-aware strategies the schedule the drones must keep; for
         ``"sequential"`` the times of a flight without waiting (for comparison only).
     optimal : bool

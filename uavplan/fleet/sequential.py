@@ -219,7 +219,7 @@ def _plan_one(fleet: _Fleet, task: DroneTask, engine: str) -> DronePlan | DroneF
     extra = fleet.routes_mask | columns
     r = vs.plan_route(vm, task.start_cell, task.goal_cell, limits, extra_blocked=extra, engine=engine)
     if r.found:
-        fleet.add_route(task.id, r.route)
+        fleet.add_route(task.id, r.path)
         return make_plan(task, r, vm, limits)
     k = task.id
     if r.reason == vs.COLUMN_BLOCKED:  # only earlier routes can be there: pads were checked before
@@ -229,7 +229,7 @@ def _plan_one(fleet: _Fleet, task: DroneTask, engine: str) -> DronePlan | DroneF
     free_of_routes = vs.plan_route(vm, task.start_cell, task.goal_cell, limits,
                                    extra_blocked=np.broadcast_to(columns, vm.shape), engine=engine)
     if free_of_routes.found:
-        owners = fleet.route_owners(np.array(free_of_routes.route))
+        owners = fleet.route_owners(np.array(free_of_routes.path))
         return DroneFailure(k, Reason.BLOCKED_BY_EARLIER_ROUTES, f"drone {k!r}: no route left by the drones planned "
                             f"before it; the route of drone(s) {_names(owners)} close(s) the way it would take",
                             task.start_cell, task.goal_cell, blocking=tuple(owners))
@@ -239,7 +239,7 @@ def _plan_one(fleet: _Fleet, task: DroneTask, engine: str) -> DronePlan | DroneF
     if limits.reserve_pad_columns:
         bare = vs.plan_route(vm, task.start_cell, task.goal_cell, limits, engine=engine)
         if bare.found:
-            pads = {(int(i), int(j)) for i, j, _ in bare.route}
+            pads = {(int(i), int(j)) for i, j, _ in bare.path}
             owners = [o for p in pads for o in fleet.pad_owners(p, k)]
             owners = list(dict.fromkeys(owners))
             return DroneFailure(k, Reason.NO_ROUTE, f"drone {k!r}: no route {where}: the reserved pad columns of "
@@ -252,14 +252,14 @@ def _plan_one(fleet: _Fleet, task: DroneTask, engine: str) -> DronePlan | DroneF
 def make_plan(task: DroneTask, r: vs.VoxelRoute, voxel_map: Any, limits: FlightLimits) -> DronePlan:
     """A :class:`DronePlan` from a found constrained route."""
     v = voxel_map.voxel_size
-    waypoints = route_waypoints(r.route, voxel_map)
+    waypoints = route_waypoints(r.path, voxel_map)
     length = polyline_length(waypoints)
     climb = voxel_map.layer_height(r.band.takeoff_layer)
     descent = voxel_map.layer_height(r.band.landing_layer)
     return DronePlan(
-        drone_id=task.id, start_cell=tuple(task.start_cell), goal_cell=tuple(task.goal_cell), route=r.route,
+        drone_id=task.id, start_cell=tuple(task.start_cell), goal_cell=tuple(task.goal_cell), route=r.path,
         waypoints_m=waypoints, length_m=length, climb_m=climb, cruise_m=round(length - climb - descent, 9),
-        descent_m=descent, node_count_length_m=round(len(r.route) * v, 9), moves=len(r.route) - 1,
+        descent_m=descent, node_count_length_m=round(len(r.path) * v, 9), moves=len(r.path) - 1,
         predicted_time_s=predicted_time_s(waypoints, limits, landing_height_m=descent),
         connectivity=limits.connectivity,
         n_expanded=r.cruise.n_expanded if r.cruise is not None else 0)

@@ -8,7 +8,7 @@
     time and node limit (:mod:`uavplan.fleet.cbs`).
 
 Both answer with the same :class:`PlanReport` as the sequential method, with each planned
-drone's schedule (:class:`~uavplan.fleet.spacetime.model.TimedRoute`), whether the plan is proved
+drone's schedule (:class:`~uavplan.fleet.spacetime.TimedRoute`), whether the plan is proved
 optimal and what happened. The public entry is :func:`uavplan.fleet.plan_fleet`.
 
 Bad input is an error naming the drones: repeated ids, more drones than free floor cells, a
@@ -26,6 +26,7 @@ from typing import Any
 
 from uavplan.constraints import FlightLimits
 from uavplan.errors import CellError, InvalidInputError
+from uavplan.fleet.flight_time import predicted_time_s
 from uavplan.fleet.report import DroneFailure, DronePlan, PlanReport, Reason
 from uavplan.fleet.spacetime.model import FleetSolution, VoxelProblem
 from uavplan.fleet.spacetime.schedule import (
@@ -190,7 +191,19 @@ def _plan(task: DroneTask, schedule: TimedRoute, vm: Any, problem: VoxelProblem)
                      route=route, waypoints_m=waypoints, length_m=length, climb_m=climb,
                      cruise_m=round(length - climb - descent, 9), descent_m=descent,
                      node_count_length_m=round(len(route) * vm.voxel_size, 9), moves=len(route) - 1,
-                     predicted_time_s=schedule.arrival_s, connectivity=problem.limits.connectivity)
+                     predicted_time_s=_predicted_time_s(task, schedule, waypoints, descent, vm, problem),
+                     connectivity=problem.limits.connectivity)
+
+
+def _predicted_time_s(task: DroneTask, schedule: TimedRoute, waypoints: Any, descent: float, vm: Any,
+                      problem: VoxelProblem) -> float:
+    """The flight time of the route's SDK mission, as for every strategy, plus the time the schedule
+    makes the drone wait (its arrival less that of the same route flown without waiting) [s]."""
+    if len(schedule.voxels) < 2:
+        return 0.0
+    unhurried = timed_route_from_route(task.id, schedule.voxels, vm, problem.limits, problem.timing)
+    waits = max(0.0, schedule.arrival_s - unhurried.arrival_s)
+    return round(predicted_time_s(waypoints, problem.limits, landing_height_m=descent) + waits, 9)
 
 
 def _failure(problem: VoxelProblem, a: int, task: DroneTask, solution: FleetSolution) -> DroneFailure:

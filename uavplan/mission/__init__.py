@@ -12,6 +12,8 @@ Public names:
 * :class:`Geofence`: the room's box; :class:`MissionStep`, :class:`MissionError`.
 
 Flying them is :mod:`uavplan.flight`; the timing model is :mod:`uavplan.sdk.timing`.
+
+:class:`TimedStep` is one step of a :class:`TimedMission`.
 """
 
 from uavplan.mission.geofence import Geofence

@@ -10,6 +10,8 @@ Public names:
 * :func:`check_route`, :func:`separation_problems`: independent checks of routes;
 * :func:`route_waypoints`, :func:`polyline_length`, :func:`merge_collinear`: routes in metres;
 * :data:`ENGINES`, and the reason codes :data:`OUTSIDE_ROOM`, :data:`COLUMN_BLOCKED`, :data:`NO_ROUTE`.
+
+:func:`route_points` gives the metre centres of a voxel route.
 """
 
 from uavplan.route.check import check_route, separation_problems

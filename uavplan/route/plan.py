@@ -1,6 +1,6 @@
 """A* in a voxel room under the drone's flight limits (Reibán 2021, section VI-B, Fig. 42-44).
 
-Plain 3D A* (:func:`plain_astar`, Fig. 42) treats every free voxel alike, so a route may
+Plain 3D A* (:func:`grid_search`, Fig. 42) treats every free voxel alike, so a route may
 start by sliding along the floor. The thesis's fix (Fig. 43-44), as :func:`plan_route`
 does it:
 
@@ -29,7 +29,7 @@ Examples
 >>> from uavplan.constraints import THESIS
 >>> room = VoxelMap.from_voxels((6, 6, 4), [(2, 0, 1), (2, 0, 2)], 0.5)
 >>> r = plan_route(room, (0, 0), (5, 0), THESIS)
->>> r.found, r.cost, r.route[:4]
+>>> r.found, r.cost, r.path[:4]
 (True, 11.0, ((0, 0, 0), (0, 0, 1), (0, 0, 2), (1, 0, 2)))
 """
 
@@ -57,37 +57,30 @@ NO_ROUTE = "no_route"
 Voxel = tuple[int, int, int]
 
 
-def grid_search(blocked: np.ndarray, start: Sequence[int], goal: Sequence[int], connectivity: int,
+def grid_search(occupancy: Any, start: Sequence[int], goal: Sequence[int], connectivity: int = 6,
                 engine: str = "kernel", trace: bool = False) -> SearchResult:
-    """A* between two cells of an occupancy array, with the compiled kernel or the reference.
+    """A* between two cells of an occupancy array or map, compiled (``engine="kernel"``) or reference.
 
-    The heuristic is the tightest admissible one: Manhattan for 4/6 moves, the octile
-    (or, in the kernel, face-diagonal) distance for diagonal moves. The reference always
-    keeps its trace; the kernel only when ``trace`` is True.
+    No take-off, no minimum height: the thesis's plain 3D A* (Reibán 2021, Fig. 42), where a route
+    may run along the floor. ``occupancy`` is a boolean array (2D or 3D) or a map with a ``blocked``
+    array (:class:`~uavplan.world.VoxelMap`); costs are in cells. The heuristic is the tightest
+    admissible one: Manhattan for 4/6 moves, the octile (or, in the kernel, face-diagonal) distance
+    for diagonal moves. Both engines give the same route, cost and expansion order; the reference
+    always keeps its trace, the kernel only when ``trace`` is True.
+
+    >>> import numpy as np
+    >>> grid_search(np.zeros((6, 6, 4), bool), (1, 0, 0), (4, 1, 3)).cost
+    7.0
     """
+    blocked = np.asarray(getattr(occupancy, "blocked", occupancy), dtype=bool)
     if engine == "kernel":
-        from uavplan.search.kernel.grid import grid_astar
+        from uavplan.search.kernel import grid_astar
 
         return grid_astar(blocked, start, goal, connectivity, "auto", trace)
     if engine == "reference":
         h = "manhattan" if connectivity in (4, 6) else "octile"
         return astar(GridGraph(blocked, connectivity), tuple(start), tuple(goal), h)
     raise InvalidInputError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
-
-
-def plain_astar(voxel_map: Any, start: Sequence[int], goal: Sequence[int], connectivity: int = 6,
-                engine: str = "reference", trace: bool = True) -> SearchResult:
-    """Unconstrained 3D A* between two voxels (Reibán 2021, Fig. 42), for comparison.
-
-    No take-off, no minimum height: the route may run along the floor. ``voxel_map`` is a
-    :class:`~uavplan.world.VoxelMap` or a boolean array; costs are in voxels.
-
-    >>> import numpy as np
-    >>> plain_astar(np.zeros((6, 6, 4), bool), (1, 0, 0), (4, 1, 3)).cost
-    7.0
-    """
-    blocked = np.asarray(getattr(voxel_map, "blocked", voxel_map), dtype=bool)
-    return grid_search(blocked, start, goal, connectivity, engine, trace)
 
 
 def cruise_blocked(blocked: np.ndarray, band: LayerBand, support_below: bool) -> np.ndarray:
@@ -113,11 +106,11 @@ class VoxelRoute:
     Attributes
     ----------
     found : bool
-    route : tuple of (i, j, k)
+    path : tuple of (i, j, k)
         Every voxel from the start pad (layer 0) up the climb column, through the cruise,
         down the descent column to the goal pad (layer 0); empty when not found.
     cost : float
-        Length of ``route`` from the first to the last voxel centre [voxels] (axis steps
+        Length of ``path`` from the first to the last voxel centre [voxels] (axis steps
         1, diagonals sqrt 2 and sqrt 3); ``inf`` when not found. The flown length from
         floor to floor is ``(cost + 1) * voxel_size`` [m].
     band : LayerBand or None
@@ -135,7 +128,7 @@ class VoxelRoute:
     """
 
     found: bool
-    route: tuple[Voxel, ...] = ()
+    path: tuple[Voxel, ...] = ()
     cost: float = float("inf")
     band: LayerBand | None = None
     cruise: SearchResult | None = None
@@ -143,6 +136,11 @@ class VoxelRoute:
     message: str | None = None
     where: str | None = None
     cell: tuple | None = None
+
+    @property
+    def n_expanded(self) -> int:
+        """Voxels the cruise search took off its open list (0 when it did not run)."""
+        return 0 if self.cruise is None else self.cruise.n_expanded
 
 
 def pad_columns(start_cell: Sequence[int], goal_cell: Sequence[int], band: LayerBand) -> tuple[list, list]:
@@ -237,7 +235,7 @@ def plan_route(voxel_map: Any, start_cell: Sequence[int], goal_cell: Sequence[in
                           f"within layers {band.min_layer}-{band.max_layer} ({cruise.n_expanded} voxels searched)")
     route = tuple(climb[:-1]) + tuple(tuple(int(c) for c in v) for v in cruise.path) + tuple(descent[1:])
     cost = band.takeoff_layer + cruise.cost + band.landing_layer
-    return VoxelRoute(True, route=route, cost=float(cost), band=band, cruise=cruise)
+    return VoxelRoute(True, path=route, cost=float(cost), band=band, cruise=cruise)
 
 
 def _pad(cell: Sequence[int], role: str) -> tuple[int, int]:

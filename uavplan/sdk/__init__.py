@@ -13,6 +13,11 @@ route-to-commands translation (:mod:`uavplan.mission`) build on it.
 * :mod:`~uavplan.sdk.timing`: the missions' timing model (:class:`TimingModel`, :data:`DEFAULT_TIMING`);
 * :mod:`~uavplan.sdk.replay`: a command list followed geometrically (:func:`replay`);
 * :class:`CommandError`: a command outside its SDK range.
+
+Also public: the grammar's parts :class:`CommandKind`, :class:`CommandSpec`, :class:`Param`;
+:class:`ReplyKind`, :func:`decode_text`; the state's :data:`STATE_FIELDS`, :data:`PAD_FIELDS`,
+:class:`StateParseError`, :func:`sdk_velocity`, :func:`world_velocity`; :class:`Replay` and
+:class:`ReplayState` of :func:`replay`.
 """
 
 from uavplan.sdk.commands import (

@@ -20,7 +20,7 @@ from typing import Any
 
 from uavplan.search.graphs import as_graph, check_endpoints, check_weight, view, walk_back
 from uavplan.search.heuristics import Heuristic
-from uavplan.search.result import SearchResult
+from uavplan.search.result import UNREACHABLE, SearchResult
 
 Node = Hashable
 
@@ -79,7 +79,8 @@ def best_first(graph: Any, start: Node, goal: Node, h: Heuristic, algorithm: str
         expanded=expanded,
         queued=queued,
         distance=view(g_graph, g),
-        reason=f"the goal {goal!r} cannot be reached from the start {start!r}: "
+        reason=UNREACHABLE,
+        message=f"the goal {goal!r} cannot be reached from the start {start!r}: "
         f"the search exhausted the {len(expanded)} nodes reachable from the start",
         algorithm=algorithm,
     )

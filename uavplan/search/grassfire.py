@@ -7,7 +7,7 @@ from collections.abc import Hashable
 from typing import Any
 
 from uavplan.search.graphs import as_graph, check_endpoints, view
-from uavplan.search.result import SearchResult
+from uavplan.search.result import UNREACHABLE, SearchResult
 
 
 def grassfire(graph: Any, start: Hashable, goal: Hashable, stop_at_start: bool = False) -> SearchResult:
@@ -59,7 +59,7 @@ def grassfire(graph: Any, start: Hashable, goal: Hashable, stop_at_start: bool =
         return SearchResult(
             path=[], cost=float("inf"), found=False, expanded=expanded, queued=queued,
             distance=view(g, wave), algorithm="grassfire",
-            reason=f"the wave from the goal {goal!r} never reached the start {start!r}",
+            reason=UNREACHABLE, message=f"the wave from the goal {goal!r} never reached the start {start!r}",
         )
 
     path = [start]

@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 Node = Hashable
+#: reason code of a search whose goal cannot be reached from its start
+UNREACHABLE = "unreachable"
 
 
 @dataclass(frozen=True)
@@ -33,7 +35,10 @@ class SearchResult:
         g-values (Dijkstra, A*) or the wave values (Grassfire); for grid graphs an array
         of the grid's shape with ``inf`` where unreached, otherwise a dict node -> value.
     reason : str or None
-        Why no route was found (``None`` when one was).
+        Why no route was found, as a code: ``"unreachable"`` (the goal cannot be reached from
+        the start); ``None`` when one was.
+    message : str or None
+        The same for a person, naming the start and the goal.
     algorithm : str
         Name of the search that produced the result.
     extra : dict
@@ -47,6 +52,7 @@ class SearchResult:
     queued: list
     distance: Any
     reason: str | None = None
+    message: str | None = None
     algorithm: str = ""
     extra: dict = field(default_factory=dict)
 

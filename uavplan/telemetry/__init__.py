@@ -1,15 +1,39 @@
-"""Flight logs, odometry and analysis (Reibán 2021, section VIII-C and IX).
+"""Flight logs: recording, export, odometry, the planned reference and the analysis (thesis section IX).
 
-* :mod:`~uavplan.telemetry.schema`: the telemetry frame's columns and units;
-* :mod:`~uavplan.telemetry.recorder`: :class:`FlightRecorder`, every state line on disk as it arrives;
-* :mod:`~uavplan.telemetry.export`: XLSX and Parquet, and :func:`read_flight` for any of them;
-* :mod:`~uavplan.telemetry.odometry`: dead reckoning from the state stream, and its error;
-* :mod:`~uavplan.telemetry.reference`: the planned trajectory in time;
-* :mod:`~uavplan.telemetry.analysis`: alignment, RMSE per axis (eq. 11), flight times, lengths;
-* :mod:`~uavplan.telemetry.simulate`: a state stream flown offline by the emulator's drone model;
-* :mod:`~uavplan.experiments`: the thesis's rooms flown on the emulator, recorded, analysed;
-* :mod:`~uavplan.telemetry.thesis_results`: Tables IV–IX as the thesis's text gives them;
-* :mod:`~uavplan.cli.analyze`: ``uavplan analyze``.
+Public names (imported on first use, so ``import uavplan.telemetry`` loads no pandas):
 
-Nothing here imports pandas at import time; the functions that need it import it.
+* :class:`FlightRecorder`: every state line of every drone to CSV as it arrives, with ``meta.json``;
+* :func:`read_flight`, :class:`FlightLog`, :func:`write_xlsx`, :func:`write_parquet`: logs read and written;
+* :func:`analyze`, :class:`FlightAnalysis`, :func:`rmse`, :func:`align`: times and RMSE per axis (eq. 11);
+* :class:`Reference`: the planned trajectory of a mission in time;
+* :class:`Odometer`, :func:`estimate_positions`, :func:`odometry_error`, :func:`error_growth`:
+  the drone's own dead-reckoned position;
+* :func:`simulate_flight`: a flight of the emulator without UDP, for tests and studies;
+* :func:`thesis_tables`, :data:`FIGURE_ONLY`: the thesis's own tables, parsed from its text.
 """
+
+from __future__ import annotations
+
+import importlib
+
+_MODULES = {
+    "uavplan.telemetry.recorder": ("FlightRecorder",),
+    "uavplan.telemetry.export": ("read_flight", "FlightLog", "write_xlsx", "write_parquet"),
+    "uavplan.telemetry.analysis": ("analyze", "FlightAnalysis", "rmse", "align"),
+    "uavplan.telemetry.reference": ("Reference",),
+    "uavplan.telemetry.odometry": ("Odometer", "estimate_positions", "odometry_error", "error_growth"),
+    "uavplan.telemetry.simulate": ("simulate_flight",),
+    "uavplan.telemetry.thesis_results": ("thesis_tables", "FIGURE_ONLY"),
+}
+_EXPORTS = {name: module for module, names in _MODULES.items() for name in names}
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module 'uavplan.telemetry' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(list(globals()) + list(_EXPORTS))

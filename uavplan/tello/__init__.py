@@ -4,23 +4,26 @@ Reibán (2021), section VIII: SDK text commands over UDP to port 8889 of each dr
 answered when the action is done, and a state string from every drone to port 8890,
 sorted by sender IP.
 
-* :mod:`~uavplan.sdk`: command grammar and ranges, replies, state string;
-* :class:`Tello`, :class:`Swarm`, :class:`StateReceiver`: the client side;
-* :class:`~uavplan.tello.emulator.Emulator`: emulated drones on 127.0.0.11, .12, …;
+The protocol itself (command grammar and ranges, replies, state string) is :mod:`uavplan.sdk`.
+
+* :class:`Tello` (with its :class:`TimeoutPolicy`), :class:`Swarm` (:class:`MissionOutcome`),
+  :class:`StateReceiver` (:class:`StateRecord`, :class:`Subscription`): the client side; each
+  command's :class:`CommandOutcome` (:class:`Status`) and the replies it dropped (:class:`DroppedReply`);
+* :class:`Emulator`: emulated drones on 127.0.0.11, .12, …, with :class:`Drift` and :class:`FaultConfig`;
 * :func:`emulated_swarm`: both at once on free ports; :func:`close_all` closes whatever
-  a notebook left open.
+  a notebook left open;
+* errors: :class:`AddressNotAllowedError`, :class:`PortInUseError`, :class:`TelloCommandError`,
+  :class:`ClientClosedError`.
 
 Nothing here sends to an address outside 127.0.0.0/8 unless a client is opened with
 ``allow_network=True`` for real drones.
 """
 
-from uavplan.sdk.envelope import FlightEnvelope
 from uavplan.tello.client import Tello, TimeoutPolicy
 from uavplan.tello.emulator import Drift, Emulator, FaultConfig
 from uavplan.tello.errors import (
     AddressNotAllowedError,
     ClientClosedError,
-    CommandError,
     PortInUseError,
     TelloCommandError,
 )
@@ -31,8 +34,8 @@ from uavplan.tello.state_receiver import StateReceiver, StateRecord, Subscriptio
 from uavplan.tello.swarm import MissionOutcome, Swarm
 
 __all__ = [
-    "AddressNotAllowedError", "ClientClosedError", "CommandError", "CommandOutcome", "Drift", "DroppedReply",
-    "Emulator", "FaultConfig", "FlightEnvelope", "MissionOutcome", "PortInUseError", "StateReceiver",
+    "AddressNotAllowedError", "ClientClosedError", "CommandOutcome", "Drift", "DroppedReply",
+    "Emulator", "FaultConfig", "MissionOutcome", "PortInUseError", "StateReceiver",
     "StateRecord", "Status", "Subscription", "Swarm", "Tello", "TelloCommandError", "TimeoutPolicy", "close_all",
     "emulated_swarm",
 ]

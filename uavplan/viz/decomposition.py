@@ -7,7 +7,7 @@ the library's data are only read. matplotlib is imported inside the functions.
 * :func:`plot_cells`: the trapezoids, numbered left to right (Fig. 28);
 * :func:`plot_roadmap`: centres, boundary midpoints and their links (Fig. 29);
 * :func:`plot_route`: a planar route (Fig. 30);
-* :func:`plot_route_3d`: the lifted route over the extruded obstacles (Fig. 31).
+* :func:`plot_lifted_route`: the lifted route over the extruded obstacles (Fig. 31).
 """
 
 from __future__ import annotations
@@ -115,7 +115,7 @@ def plot_route(route: Sequence[Sequence[float]], ax=None, polygon_map=None, labe
     return ax
 
 
-def plot_route_3d(polygon_map, waypoints, ax=None, obstacle_height: float | None = None,
+def plot_lifted_route(polygon_map, waypoints, ax=None, obstacle_height: float | None = None,
                   title: str | None = None):
     """The lifted route over the obstacles extruded along z (Fig. 31); a matplotlib 3D axes.
 

@@ -108,7 +108,7 @@ def plot_search(result, grid, ax=None, title: str | None = None, number_visited:
     return plot_path(result.path, ax)
 
 
-def plot_route_3d(grid, path, height: float, ax=None, obstacle_height: float | None = None,
+def plot_grid_route_3d(grid, path, height: float, ax=None, obstacle_height: float | None = None,
                   title: str = "route lifted to a constant height"):
     """The grid route at ``height`` [m] above the floor, obstacles extruded (Fig. 39)."""
     import matplotlib.pyplot as plt

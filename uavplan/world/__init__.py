@@ -1,4 +1,12 @@
-"""Maps of the world: 2D occupancy grids, polygon rooms, 3D voxel rooms, and file loaders."""
+"""Maps of the world: 2D occupancy grids, polygon rooms, 3D voxel rooms, and file loaders.
+
+Public names: :class:`OccupancyGrid` (2D grid maps) and :class:`GridGraph`, the cell graph of a
+grid or voxel array (4/8 or 6/18/26 neighbours, no corner cutting; :func:`neighbour_offsets`);
+:class:`PolygonMap` (polygon rooms; :class:`PolygonError`); :class:`VoxelMap` (voxel rooms);
+:class:`Room` (a voxel room with its drones, each a :class:`DroneTask`); the MovingAI benchmark
+readers :func:`load_map`, :func:`load_scen` (:class:`Scenario`), :func:`load_3dmap`, :func:`load_3dscen`
+(:class:`VoxelScenario`).
+"""
 
 from uavplan.world.grid_graph import GridGraph, neighbour_offsets
 from uavplan.world.movingai import Scenario, load_map, load_scen

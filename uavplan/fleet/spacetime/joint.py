@@ -69,7 +69,7 @@ class JointResult:
         plan under the constraints and reservations), ``"limit"`` (the search stopped after
         ``max_expansions`` states or at the deadline).
     message : str
-    expanded : int
+    n_expanded : int
         Joint states taken off the open list.
     """
 
@@ -78,7 +78,7 @@ class JointResult:
     cost: int = 0
     reason: str | None = None
     message: str = ""
-    expanded: int = 0
+    n_expanded: int = 0
 
 
 def joint_astar(problem: Any, agents: Sequence[int], *, reservations: Any = None, constraints: dict | None = None,
@@ -211,10 +211,10 @@ def joint_astar(problem: Any, agents: Sequence[int], *, reservations: Any = None
         expanded += 1
         if all(p == _DONE for p in places):
             paths = _walk_back(members, parent, key, parked)
-            return JointResult(True, paths, g, expanded=expanded)
+            return JointResult(True, paths, g, n_expanded=expanded)
         if expanded >= max_expansions or (deadline is not None and expanded % 64 == 0
                                           and time.perf_counter() > deadline):
-            return JointResult(False, reason="limit", expanded=expanded,
+            return JointResult(False, reason="limit", n_expanded=expanded,
                                message=f"agents {[s.name for s in specs]}: the joint space-time search stopped "
                                f"after {expanded} states")
         t2 = t + 1
@@ -230,7 +230,7 @@ def joint_astar(problem: Any, agents: Sequence[int], *, reservations: Any = None
             parent[key2] = (key, t, starts)
             seq += 1
             heapq.heappush(open_heap, (g2 + h2, c2, h2, seq, g2, nxt, t2))
-    return JointResult(False, reason="blocked", expanded=expanded,
+    return JointResult(False, reason="blocked", n_expanded=expanded,
                        message=f"agents {[s.name for s in specs]}: no joint timed path to their goals is left")
 
 

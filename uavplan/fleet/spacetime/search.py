@@ -90,7 +90,7 @@ class SpaceTimeResult:
         ``"unreachable"`` (no path even alone), ``"blocked"`` (the others close every
         path), ``"limit"`` (the search stopped after ``max_expansions`` states).
     message : str
-    expanded : int
+    n_expanded : int
         States taken off the open list.
     blockers : tuple
         Agents whose reservations cut the search most often, most first.
@@ -100,7 +100,7 @@ class SpaceTimeResult:
     path: AgentPath | None = None
     reason: str | None = None
     message: str = ""
-    expanded: int = 0
+    n_expanded: int = 0
     blockers: tuple = ()
 
 
@@ -163,9 +163,9 @@ def spacetime_astar(problem: Any, agent: int, *, reservations: Any = None, const
         expanded += 1
         if node == goal and t > goal_wait_until and (
                 reservations is None or reservations.goal_blocker(parked_seg, t) is None):
-            return SpaceTimeResult(True, path=_walk_back(agent, parent, key, t, parked), expanded=expanded)
+            return SpaceTimeResult(True, path=_walk_back(agent, parent, key, t, parked), n_expanded=expanded)
         if expanded >= max_expansions:
-            return SpaceTimeResult(False, reason="limit", expanded=expanded, blockers=_top(problem, blockers),
+            return SpaceTimeResult(False, reason="limit", n_expanded=expanded, blockers=_top(problem, blockers),
                                    message=f"{name!r}: the space-time search stopped after {expanded} states")
         banned = forbidden.get(t)
         for act in actions(agent, node):
@@ -201,7 +201,7 @@ def spacetime_astar(problem: Any, agent: int, *, reservations: Any = None, const
             h2 = int(h2)
             heapq.heappush(open_heap, (t2 + h2, c2, h2, seq, dst, t2))
     reason = "blocked" if blockers else "unreachable"
-    return SpaceTimeResult(False, reason=reason, expanded=expanded, blockers=_top(problem, blockers),
+    return SpaceTimeResult(False, reason=reason, n_expanded=expanded, blockers=_top(problem, blockers),
                            message=f"{name!r}: no timed path to its goal is left by the others"
                            if blockers else f"{name!r}: no timed path to its goal under the constraints")
 

@@ -50,7 +50,7 @@ import numpy as np
 
 from uavplan.errors import InvalidInputError
 from uavplan.search.kernel import _loop as _k
-from uavplan.search.result import SearchResult
+from uavplan.search.result import UNREACHABLE, SearchResult
 from uavplan.world.grid_graph import GridGraph, neighbour_offsets, step_cost
 
 HEURISTIC_CODES = {
@@ -265,7 +265,8 @@ def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm) -> Sea
     if not found:
         return SearchResult(
             path=[], cost=float("inf"), found=False,
-            reason=f"the goal {goal!r} cannot be reached from the start {start!r}: "
+            reason=UNREACHABLE,
+        message=f"the goal {goal!r} cannot be reached from the start {start!r}: "
             f"the search exhausted the {int(n_expanded)} cells reachable from the start",
             **common,
         )

@@ -3,6 +3,9 @@
 * :class:`Emulator` (``uavplan emulate``): a fleet on 127.0.0.11, .12, …, run by a thread;
 * :class:`EmulatedDrone`: the SDK behaviour of one drone, without sockets;
 * :class:`Drift`, :class:`FaultConfig`: seeded drift of the true pose and faults.
+
+Also public: :data:`FAULT_KINDS`, :class:`FaultInjector`; :data:`TRUTH_COLUMNS` of the true-pose
+log; :class:`ReplyRecord`, :class:`Outgoing`, :class:`Sensors`.
 """
 
 from uavplan.tello.emulator.drift import Drift
