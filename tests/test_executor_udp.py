@@ -163,7 +163,10 @@ def policies(events) -> list[str]:
 @pytest.mark.parametrize("step", [3, 4, 5], ids=["up", "forward", "ccw"])
 def test_a_lost_reply_is_judged_from_the_state_and_never_resent(step):
     mission, r, events, emu, host = fly_with_fault("reply_loss", step)
-    assert r.state is DroneState.LANDED and r.recovered == (step,) and r.reissued == ()
+    assert r.state is DroneState.LANDED and r.recovered[:1] == (step,) and r.reissued == ()
+    # while the lost reply may still come, the next `ok`s may be its: each is taken only once the state confirms it
+    unconfirmed = {e.step for e in events if e.kind == "reply" and e.data.get("unconfirmed")}
+    assert set(r.recovered[1:]) <= unconfirmed
     assert "continue" in policies(events)
     assert motions(emu, host) == [c for c in mission.commands if parse_command(c).is_motion]  # each sent once
     assert end_pose(emu, host)[:3] == pytest.approx(goal_pad(2, FAULTED), abs=0.01)

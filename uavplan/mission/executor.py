@@ -244,7 +244,8 @@ class DroneResult:
     reissued : tuple of int
         Steps that were re-issued after the state showed them not flown.
     recovered : tuple of int
-        Steps judged done from the state (their reply was missing).
+        Steps judged done from the state (their reply was missing, an error, or an ``ok`` that may
+        be an earlier command's).
     on_floor : bool or None
         Whether the state confirmed it on the floor at the end (``None``: not known).
     transitions : tuple of (t, source, trigger, target)
