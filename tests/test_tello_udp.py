@@ -42,7 +42,7 @@ pytestmark = pytest.mark.udp
 
 TS = 20.0  # emulated seconds per wall second in these tests
 # A late reply comes LATE emulated s after it is due: past the client's timeout of a short move
-# (4.75 s + 0.25 wall s of slack), within the late window that follows it (3 s + 0.25 wall s).
+# (4.75 s + 0.25 wall s of slack), within the settle window that follows it (3 s + 0.25 wall s).
 LATE = 12.0
 
 
@@ -189,7 +189,7 @@ def test_a_late_reply_is_dropped_not_credited_to_the_next_command():
         assert out.timed_out
         assert t.outstanding == ["forward 50"]
         follow = t.set_speed(60)  # waits for the late reply first
-        assert follow.ok
+        assert follow.ok and not follow.unconfirmed  # the late reply came alone: nothing is missing
         late = [d for d in t.dropped if d.reason == "late"]
         assert [(d.text, d.late_for) for d in late] == [("ok", "forward 50")]
         assert late[0].received_at < follow.sent_at
@@ -206,7 +206,8 @@ def test_the_late_reply_can_be_awaited_explicitly():
         late = t.wait_late_reply(10.0)
         assert late is not None and late.late_for == "forward 50" and late.reason == "late"
         assert t.outstanding == []
-        assert t.cw(90).ok
+        turn = t.cw(90)
+        assert turn.ok and not turn.unconfirmed
         assert_no_resend_and_right_attribution(emu, t)
 
 
@@ -217,7 +218,8 @@ def test_a_reordered_reply_is_not_taken_for_the_next_one():
         t.takeoff()
         emu.inject(host, "reorder")  # held back until the next reply, then sent after it
         assert t.forward(50).timed_out
-        assert t.cw(90).ok
+        turn = t.cw(90)
+        assert turn.ok and turn.unconfirmed  # the held reply comes right behind it: it could have been either
         time.sleep(0.2)
         assert emu.stats(host)["reorder"] == 1
         assert [d.reason for d in t.dropped] == ["unexpected"]

@@ -4,7 +4,10 @@ The emulator binds each drone to its own loopback address (``127.0.0.11``, ``.12
 mirroring the thesis's router addresses ``192.168.100.11`` …, Reibán 2021, Table II) and
 refuses any address outside ``127.0.0.0/8``. The client refuses non-loopback addresses
 too, unless it is opened for real drones with ``allow_network=True``; setting the
-environment variable ``UAVPLAN_LOOPBACK_ONLY=1`` (as CI does) refuses them even then.
+environment variable ``UAVPLAN_LOOPBACK_ONLY`` to a true value (``1``, ``true``, ``yes``,
+``on``, any case; CI sets ``1``) refuses them even then. ``0``, ``false``, ``no``,
+``off``, empty or unset leave the choice to ``allow_network``; any other value is an
+error, never a silent yes.
 
 >>> fleet_addresses(3)
 ['127.0.0.11', '127.0.0.12', '127.0.0.13']
@@ -29,6 +32,10 @@ DEFAULT_BASE = "127.0.0.11"
 LOOPBACK_CLIENT = "127.0.0.1"
 
 _LOOPBACK = ipaddress.ip_network("127.0.0.0/8")
+#: the environment variable that forbids non-loopback addresses even with ``allow_network=True``
+LOOPBACK_ONLY_VAR = "UAVPLAN_LOOPBACK_ONLY"
+_TRUE = frozenset({"1", "true", "yes", "on"})
+_FALSE = frozenset({"0", "false", "no", "off", ""})
 
 
 def _parse(ip: str, what: str) -> ipaddress.IPv4Address:
@@ -56,24 +63,46 @@ def require_loopback(ip: str, what: str) -> str:
     return ip
 
 
+def loopback_only() -> bool:
+    """Whether ``UAVPLAN_LOOPBACK_ONLY`` forbids every address outside 127.0.0.0/8.
+
+    Raises
+    ------
+    InvalidInputError
+        If the variable holds anything but a true or false value (see the module).
+    """
+    value = os.environ.get(LOOPBACK_ONLY_VAR)
+    if value is None:
+        return False
+    word = value.strip().lower()
+    if word in _TRUE:
+        return True
+    if word in _FALSE:
+        return False
+    raise InvalidInputError(
+        f"{LOOPBACK_ONLY_VAR}={value!r} is neither true (1, true, yes, on) nor false (0, false, no, off, empty)")
+
+
 def network_allowed(allow_network: bool) -> bool:
     """Whether non-loopback traffic is allowed: opted in, and not vetoed by the environment."""
-    return bool(allow_network) and os.environ.get("UAVPLAN_LOOPBACK_ONLY", "") != "1"
+    return not loopback_only() and bool(allow_network)
 
 
 def check_destination(ip: str, what: str, allow_network: bool) -> str:
     """Check a client destination or bind address: loopback, or network explicitly allowed."""
-    if ip in ("", "0.0.0.0"):
-        if not network_allowed(allow_network):
-            raise AddressNotAllowedError(
-                f"{what}: the wildcard address listens on every interface; "
-                "pass allow_network=True for real drones")
+    if ip not in ("", "0.0.0.0"):
+        _parse(ip, what)
+        if is_loopback(ip):
+            return ip
+    if network_allowed(allow_network):
         return ip
-    _parse(ip, what)
-    if not is_loopback(ip) and not network_allowed(allow_network):
-        veto = " (UAVPLAN_LOOPBACK_ONLY=1 forbids it)" if allow_network else "; pass allow_network=True for real drones"
-        raise AddressNotAllowedError(f"{what}: {ip} is outside 127.0.0.0/8{veto}")
-    return ip
+    if loopback_only():
+        why = f"{LOOPBACK_ONLY_VAR}={os.environ[LOOPBACK_ONLY_VAR].strip()} forbids it"
+    else:
+        why = "pass allow_network=True for real drones"
+    if ip in ("", "0.0.0.0"):
+        raise AddressNotAllowedError(f"{what}: the wildcard address listens on every interface; {why}")
+    raise AddressNotAllowedError(f"{what}: {ip} is outside 127.0.0.0/8; {why}")
 
 
 def fleet_addresses(count: int, base: str = DEFAULT_BASE) -> list[str]:

@@ -1,28 +1,38 @@
 """The package's own Tello SDK 2.0 client for one drone.
 
 :class:`Tello` owns one UDP socket connected to the drone's port 8889 and keeps one
-command in flight at a time. What it does differently from djitellopy, on purpose:
+command of the caller in flight at a time. What it does differently from djitellopy, on
+purpose:
 
 * **No blind re-send.** A motion that times out is reported as a typed
   :class:`~uavplan.tello.outcome.CommandOutcome` with ``Status.TIMEOUT`` and is never
   sent again by the client; the caller decides with the state stream in hand. Reads (and
   ``command``) may be retried: they move nothing.
-* **A late reply is credited to nothing.** The SDK's replies carry no sequence number,
-  so the client matches a reply to the command in flight only if it fits (a read expects
-  a value of its type, any other command ``ok`` or an error), arrives before the
-  timeout, and, for ``ok`` to a motion, no sooner than the action can take
-  (:meth:`FlightEnvelope.min_duration <uavplan.tello.envelope.FlightEnvelope.min_duration>`).
-  After a timeout, the next command waits up to ``late_window`` (emulated s) for the late
-  reply to come in and be dropped, so that it is not taken for the next command's reply;
-  a reply later than timeout + ``late_window`` that looks exactly like the next
-  command's reply cannot be told apart by any client. Dropped datagrams are kept in
+* **A reply that may not be this command's says so.** The SDK's replies carry no
+  sequence number, so the client matches a reply to the command in flight only if it
+  fits (a read expects a value of its type, any other command ``ok`` or an error),
+  arrives before the timeout and, for ``ok`` to a motion, no sooner than the action can
+  take (:meth:`FlightEnvelope.min_duration <uavplan.tello.envelope.FlightEnvelope.min_duration>`).
+  A command that timed out stays *outstanding* for ``late_window`` emulated seconds
+  after its timeout (32 s by default: more than the emulator's late delay of 6 s and
+  reorder hold of 30 s); a reply credited while an outstanding command could have sent
+  it is marked ``unconfirmed`` (:meth:`Tello.send` says exactly what is guaranteed). The
+  next command first waits up to ``settle_window`` for the late reply, so that it is
+  usually dropped before anything else is sent. Dropped datagrams are kept in
   :attr:`Tello.dropped` with the reason; binary ones are counted in
   :attr:`Tello.binary_dropped`.
 * **Timeouts sized to the action** (:class:`TimeoutPolicy`): a ``forward 500`` at 10 cm/s
   waits about 78 s, a read 1 s; all in emulated seconds, scaled by ``time_scale``.
-* **Keep-alive**: while the drone is in the air and the caller sends nothing, a
-  ``battery?`` read is sent every ``keepalive_interval`` s (the drone lands by itself
-  after 15 s without a command).
+* **Keep-alive in emulated time**: while the drone may be in the air, a ``battery?`` read
+  goes out whenever the client has sent nothing for ``keepalive_interval`` emulated
+  seconds (at most a third of the drone's 15 s auto-land time, less the scheduling jitter
+  a high ``time_scale`` multiplies), also while the caller waits for a motion's reply
+  and while it waits for a late reply. A Tello answers reads during an action, and a
+  read's answer (a number) is never taken for a motion's ``ok``.
+* **Airborne from the state too**: :attr:`Tello.airborne` follows the commands (a
+  take-off sent, a landing answered) and is corrected by the state stream: fresh state
+  on the floor (``h == 0`` and ``tof`` <= ``floor_tof``) or in the air for
+  ``state_confirm`` emulated seconds wins over a lost or misattributed reply.
 * **Loopback unless told otherwise**: a non-loopback drone needs ``allow_network=True``.
 * **Safe exits**: leaving the ``with`` block lands an airborne drone; a
   ``KeyboardInterrupt`` during that landing sends ``emergency``.
@@ -41,7 +51,6 @@ from __future__ import annotations
 
 import threading
 import time
-from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -59,6 +68,15 @@ from uavplan.tello.udp import SelectLoop, bind_udp, drain
 
 _WAITING, _DONE, _TIMEOUT = "waiting", "done", "timeout"
 
+#: how long after its timeout a command's reply may still arrive [emulated s]: more than the
+#: emulator's largest default fault delay (a reply held back by ``reorder`` for 30 s after it was
+#: due; ``late`` sends it 6 s after) and than a real Tello's late replies (a few seconds)
+DEFAULT_LATE_WINDOW = 32.0
+#: wall seconds added to the late window (the emulator's thread may run late on a busy machine)
+LATE_WALL_SLACK = 0.5
+#: wall seconds of scheduling delay the keep-alive allows for (multiplied by ``time_scale``)
+KEEPALIVE_JITTER = 0.2
+
 
 @dataclass(frozen=True)
 class TimeoutPolicy:
@@ -75,7 +93,7 @@ class TimeoutPolicy:
     motion_factor, motion_margin : float
         Other motions wait ``expected duration × factor + margin``.
     wall_slack : float
-        *Wall* seconds added to every timeout and to the late window, so that a busy
+        *Wall* seconds added to every timeout and to the settle window, so that a busy
         machine does not turn a fast emulator (a high ``time_scale``) into timeouts.
     """
 
@@ -99,8 +117,10 @@ class TimeoutPolicy:
 
 
 class _Pending:
-    __slots__ = ("attempt", "command", "deadline", "earliest", "keepalive", "late_reply", "replied_at", "reply",
-                 "sent_at", "state", "timeout")
+    """A command sent and waiting for its reply; after a timeout, a suspect whose reply may still come."""
+
+    __slots__ = ("attempt", "command", "deadline", "earliest", "expires", "keepalive", "late_reply", "replied_at",
+                 "reply", "sent_at", "specs", "state", "timeout", "unconfirmed", "waited")
 
     def __init__(self, command: Command, sent_at: float, timeout: float, earliest: float, keepalive: bool = False,
                  attempt: int = 1) -> None:
@@ -115,6 +135,12 @@ class _Pending:
         self.reply: Reply | None = None
         self.replied_at: float | None = None
         self.late_reply: DroppedReply | None = None
+        self.unconfirmed = False
+        # as a suspect: until when its reply (or the one credited in its place) may arrive, what it may look like,
+        # and whether a command already waited the settle window for it
+        self.expires = self.deadline
+        self.specs = [command.spec]
+        self.waited = False
 
     def verdict(self, reply: Reply, t: float) -> str | None:
         """``None`` if ``reply`` at ``t`` can be this command's reply, else why not."""
@@ -123,6 +149,10 @@ class _Pending:
         if reply.ok and t < self.earliest:
             return "too early"
         return None
+
+    def could_send(self, reply: Reply) -> bool:
+        """Whether ``reply`` may be the missing reply this suspect stands for."""
+        return any(reply.fits(spec) for spec in self.specs)
 
 
 def _retryable(command: Command) -> bool:
@@ -158,11 +188,20 @@ class Tello:
     allow_network : bool
         Allow a drone (or a bind address) outside 127.0.0.0/8: real drones only.
     keepalive : bool
-        Send a read every ``keepalive_interval`` emulated s while airborne and idle.
+        Send a read while the drone may be airborne and the client has sent nothing for
+        ``keepalive_interval``.
+    keepalive_interval : float
+        [emulated s]; capped at a third of ``envelope.idle_land_time`` (a lost keep-alive
+        still leaves time for the next) and at ``idle_land_time`` less 0.2 wall s.
     timeouts : TimeoutPolicy
     envelope : FlightEnvelope
         Timings used to size timeouts (the emulator's, for an emulated drone).
     late_window : float
+        How long after its timeout a command's reply may still arrive [emulated s]; while
+        it may, a reply credited to another command is ``unconfirmed``. Make it at least
+        the largest delay the link can add to a reply (an emulator's
+        ``FaultConfig.late_delay`` and ``reorder_hold``).
+    settle_window : float
         After a timeout, how long the next command waits for the late reply [emulated s].
     command_gap : float
         Quiet time after a reply before the next command [emulated s] (duplicates land in it).
@@ -170,6 +209,11 @@ class Tello:
         Extra attempts of a read that timed out.
     land_on_exit : bool
         Land an airborne drone on :meth:`close` and when leaving the ``with`` block.
+    floor_tof : float
+        The largest ``tof`` [cm] of a drone on the floor (a Tello on the floor reads 10).
+    state_confirm : float
+        How long [emulated s] the state must show the drone on the floor, or in the air,
+        before :attr:`airborne` follows it against the commands.
     """
 
     _close_order = 0
@@ -178,9 +222,15 @@ class Tello:
                  state_receiver: StateReceiver | None = None, state_port: int | None = STATE_PORT,
                  local_ip: str | None = None, allow_network: bool = False, keepalive: bool = True,
                  keepalive_interval: float = 5.0, timeouts: TimeoutPolicy | None = None,
-                 envelope: FlightEnvelope | None = None, late_window: float = 3.0, command_gap: float = 0.1,
-                 read_retries: int = 2, land_on_exit: bool = True) -> None:
+                 envelope: FlightEnvelope | None = None, late_window: float = DEFAULT_LATE_WINDOW,
+                 settle_window: float = 3.0, command_gap: float = 0.1, read_retries: int = 2,
+                 land_on_exit: bool = True, floor_tof: float = 20.0, state_confirm: float = 1.0) -> None:
         ip, port = _host_port(host, port)
+        for name, value in (("keepalive_interval", keepalive_interval), ("late_window", late_window),
+                            ("settle_window", settle_window), ("command_gap", command_gap),
+                            ("state_confirm", state_confirm)):
+            if not float(value) >= 0.0:
+                raise InvalidInputError(f"drone {ip}: {name} must be >= 0 emulated s, got {value}")
         check_destination(ip, f"drone {ip}", allow_network)
         local = local_ip if local_ip is not None else (LOOPBACK_CLIENT if is_loopback(ip) else "")
         check_destination(local, f"drone {ip}: client address", allow_network)
@@ -192,32 +242,42 @@ class Tello:
         self.keepalive = keepalive
         self.keepalive_interval = float(keepalive_interval)
         self.late_window = float(late_window)
+        self.settle_window = float(settle_window)
         self.command_gap = float(command_gap)
         self.read_retries = int(read_retries)
         self.land_on_exit = land_on_exit
+        self.floor_tof = float(floor_tof)
+        self.state_confirm = float(state_confirm)
         #: every outcome of a command sent by the caller, in order (keep-alives not included)
         self.outcomes: list[CommandOutcome] = []
         #: every reply datagram credited to no command
         self.dropped: list[DroppedReply] = []
-        #: commands that timed out and whose reply never came within the late window
+        #: commands that timed out and whose reply had not come when the next command was sent
+        #: (after the settle window) or when their late window ended
         self.never_answered: list[str] = []
         #: binary (non-text) datagrams received and dropped
         self.binary_dropped = 0
         self.keepalives_sent = 0
         self.last_battery: int | None = None
         self.speed = self.envelope.default_speed
-        self.airborne = False
+        self._airborne = False
+        self._rose_at = -float("inf")  # when a command last made it airborne (take-off sent)
+        self._fell_at = -float("inf")  # when a command last put it on the floor (landing answered, emergency)
+        self._state_run: tuple[str, float, float] | None = None  # ("floor" | "flying", first, last) monotonic
         self._interrupted = False
         self._listeners: tuple[Callable[[object], object], ...] = ()
-        self._outstanding: deque[_Pending] = deque()
+        self._suspects: list[_Pending] = []
         self._pending: _Pending | None = None
         self._keepalive_pending: _Pending | None = None
-        self._slot = threading.Lock()  # one command in flight
+        self._busy = False  # the caller has a command on its way or in flight
+        self._slot = threading.Lock()  # one command of the caller in flight
         self._cv = threading.Condition(threading.Lock())
         self._last_datagram = 0.0
+        self._last_text = ""
         self._last_send = time.monotonic()
         self._closed = False
         self._owns_receiver = False
+        self._state_sub = None
         sock = bind_udp(local, 0, f"drone {ip}: client socket", "no free port?")
         try:
             sock.connect((ip, port))
@@ -233,6 +293,8 @@ class Tello:
                 self._owns_receiver = True
             elif state_receiver is not None:
                 state_receiver.add(ip)
+            if self.receiver is not None:
+                self._state_sub = self.receiver.subscribe(self._on_state)
         except BaseException:
             sock.close()
             raise
@@ -245,88 +307,183 @@ class Tello:
     def __repr__(self) -> str:
         return f"Tello({self.host!r}, port={self.port}, time_scale={self.time_scale})"
 
+    # ---------------------------------------------------------------- airborne
+    @property
+    def airborne(self) -> bool:
+        """Whether the drone may be in the air.
+
+        Set by the commands (``takeoff`` sent: True; ``land`` answered ``ok``, ``error
+        Motor stop``, ``emergency``: False) and corrected by fresh state: ``h == 0`` and
+        ``tof <= floor_tof`` for ``state_confirm`` emulated s means on the floor (counted
+        only from the take-off's nominal duration after a ``takeoff``), ``h > 0`` and
+        ``tof > floor_tof`` as long means in the air (counted from the last command that
+        put it on the floor). Stale or mixed state leaves the commands' word.
+        """
+        seen = self._state_verdict(time.monotonic())
+        if seen is not None:
+            self._airborne = seen
+        return self._airborne
+
+    @airborne.setter
+    def airborne(self, value: bool) -> None:
+        now = time.monotonic()
+        if value:
+            self._rose_at = now
+        else:
+            self._fell_at = now
+        self._airborne = bool(value)
+
+    def _on_state(self, record: StateRecord) -> None:
+        if record.host != self.host or record.state is None:
+            return
+        s = record.state
+        if s.h == 0 and s.tof <= self.floor_tof:
+            kind = "floor"
+        elif s.h > 0 and s.tof > self.floor_tof:
+            kind = "flying"
+        else:
+            self._state_run = None
+            return
+        run = self._state_run
+        first = run[1] if run is not None and run[0] == kind else record.monotonic
+        self._state_run = (kind, first, record.monotonic)
+
+    def _state_verdict(self, now: float) -> bool | None:
+        """True (in the air) or False (on the floor) if fresh state says so for long enough, else ``None``."""
+        run, receiver = self._state_run, self.receiver
+        if run is None or receiver is None:
+            return None
+        kind, first, last = run
+        if self.timebase.emulated(now - last) > receiver.stale_after:
+            return None
+        if kind == "floor":
+            first = max(first, self._rose_at + self.timebase.wall(self.envelope.takeoff_time))
+        else:
+            first = max(first, self._fell_at)
+        if last - first < self.timebase.wall(self.state_confirm):
+            return None
+        return kind == "flying"
+
     # ---------------------------------------------------------------- service
     def _service(self) -> None:
         def handle(data: bytes, addr) -> None:
             self._on_datagram(data, time.monotonic())
 
+        wait = 0.05
         while not self._loop.stopping:
-            if self._loop.wait(self._service_timeout()):
+            if self._loop.wait(wait):
                 drain(self._sock, handle)
-            self._service_keepalive(time.monotonic())
+            wait = self._service_keepalive(time.monotonic())
 
-    def _service_timeout(self) -> float:
-        ka = self._keepalive_pending
-        if ka is not None:
-            return max(0.0, min(0.1, ka.deadline - time.monotonic()))
-        return min(0.1, self.timebase.wall(self.keepalive_interval, floor=0.01))
+    def _keepalive_wall(self) -> float:
+        """The keep-alive interval [wall s], enforced so that the drone never goes ``idle_land_time`` unattended."""
+        limit = self.timebase.wall(self.envelope.idle_land_time)
+        return max(0.005, min(self.timebase.wall(self.keepalive_interval), limit / 3.0, limit - KEEPALIVE_JITTER))
+
+    def _suspect(self, p: _Pending) -> None:
+        """``p`` timed out: its reply may still come until its late window ends. Caller holds ``_cv``."""
+        p.state = _TIMEOUT
+        p.expires = max(p.expires, p.deadline + self._late_wall())
+        self._suspects.append(p)
+        self._cv.notify_all()
+
+    def _late_wall(self) -> float:
+        return self.timebase.wall(self.late_window) + LATE_WALL_SLACK
+
+    def _expire(self, now: float) -> None:
+        """Forget suspects whose late window is over. Caller holds ``_cv``."""
+        if not any(q.expires < now for q in self._suspects):
+            return
+        for q in self._suspects:
+            if q.expires < now and q.state == _TIMEOUT and q.late_reply is None and not q.waited:
+                self.never_answered.append(q.command.text)
+        self._suspects = [q for q in self._suspects if q.expires >= now]
 
     def _on_datagram(self, data: bytes, t: float) -> None:
         reply = parse_reply(data)
         if reply is None:
             self.binary_dropped += 1
             return
-        event: object = None
         with self._cv:
-            self._last_datagram = t
-            p = self._pending
-            in_flight = None
-            why = "unexpected"
-            if p is not None and p.state == _WAITING:
-                in_flight = p.command.text
-                if t <= p.deadline:
-                    why = p.verdict(reply, t)
-                    if why is None:
-                        p.reply, p.replied_at, p.state = reply, t, _DONE
-                        self._cv.notify_all()
-                        return
-                else:  # the caller has not noticed the timeout yet
-                    p.state = _TIMEOUT
-                    self._outstanding.append(p)
-            late = next((q for q in self._outstanding if reply.fits(q.command.spec)), None)
-            if late is not None:
-                self._outstanding.remove(late)
+            # a copy of the datagram just before it may be a duplicate: it accounts for no missing reply
+            maybe_duplicate = reply.text == self._last_text and t - self._last_datagram <= self._gap_wall()
+            self._last_datagram, self._last_text = t, reply.text
+            self._expire(t)
+            p, ka = self._pending, self._keepalive_pending
+            for q in (p, ka):
+                if q is not None and q.state == _WAITING and t > q.deadline:  # not noticed by its waiter yet
+                    self._suspect(q)
+            waiting = p is not None and p.state == _WAITING
+            in_flight = p.command.text if waiting else None
+            why = p.verdict(reply, t) if waiting else "unexpected"
+            for_caller = waiting and why is None
+            for_keepalive = ka is not None and ka.state == _WAITING and reply.fits(ka.command.spec)
+            # a keep-alive goes out only beside a motion, which never gets a value: only an error fits both
+            target = p if for_caller else ka if for_keepalive else None
+            if target is not None:
+                rivals = [q for q in self._suspects if q.could_send(reply)]
+                if rivals:  # one of them may have sent it: the reply still missing is its or the target's
+                    target.unconfirmed = True
+                    q = rivals[0]
+                    q.expires = max(q.expires, target.deadline + self._late_wall())
+                    q.specs.append(target.command.spec)
+                if for_caller and for_keepalive:  # the error may be the keep-alive's: the caller's may still come
+                    target.unconfirmed = True
+                    target.expires = target.deadline + self._late_wall()
+                    self._suspects.append(target)
+                target.reply, target.replied_at, target.state = reply, t, _DONE
+                self._cv.notify_all()
+                return
+            late = next((q for q in self._suspects if q.could_send(reply)), None)
+            if late is not None and not maybe_duplicate:
+                self._suspects.remove(late)
                 event = late.late_reply = DroppedReply(self.host, reply.text, t, "late", late.command.text, in_flight)
             else:
-                event = DroppedReply(self.host, reply.text, t, why, None, in_flight)
+                event = DroppedReply(self.host, reply.text, t, why if waiting else "unexpected", None, in_flight)
             self.dropped.append(event)
             self._cv.notify_all()
         self._emit(event)
 
-    def _service_keepalive(self, now: float) -> None:
-        ka = self._keepalive_pending
-        if ka is not None:
-            with self._cv:
-                if ka.state == _WAITING and now > ka.deadline:
-                    ka.state = _TIMEOUT
-                    self._outstanding.append(ka)
-                if ka.state == _WAITING:
-                    return
-                if ka.reply is not None:
-                    self.last_battery = ka.reply.typed_value(ka.command.spec)
-                if self._pending is ka:
-                    self._pending = None
-            self._keepalive_pending = None
-            self._slot.release()
-            return
-        if not (self.keepalive and self.airborne and not self._interrupted and not self._closed):
-            return
-        if now - self._last_send < self.timebase.wall(self.keepalive_interval, floor=0.02):
-            return
-        if not self._slot.acquire(blocking=False):
-            return
-        command = build("battery?")
-        timeout = self.timebase.wall(self.timeouts.quick) + self.timeouts.wall_slack
-        ka = _Pending(command, now, timeout, 0.0, keepalive=True)
+    def _service_keepalive(self, now: float) -> float:
+        """Finish or send the keep-alive; the wall seconds until it needs looking at again."""
+        if self._closed:
+            return 0.1
         with self._cv:
-            self._pending = ka
-        self._keepalive_pending = ka
-        self._last_send = now
-        self.keepalives_sent += 1
-        try:
-            self._sock.send(command.text.encode("ascii"))
-        except OSError:
-            pass
+            ka = self._keepalive_pending
+            if ka is not None:
+                if ka.state == _WAITING and now > ka.deadline:
+                    self._suspect(ka)
+                if ka.state == _WAITING:
+                    return max(0.0, min(0.1, ka.deadline - now))
+                if ka.reply is not None and ka.reply.kind is ReplyKind.VALUE:
+                    self.last_battery = ka.reply.typed_value(ka.command.spec)
+                self._keepalive_pending = None
+                self._cv.notify_all()
+        if not self.keepalive or self._interrupted:
+            return 0.1
+        due = self._last_send + self._keepalive_wall() - now
+        if due > 0:
+            return min(0.1, due)
+        if not self.airborne:
+            return 0.1
+        with self._cv:
+            p = self._pending
+            if self._busy:  # beside the caller's command only when it is a motion that may have ended
+                if p is None or p.state != _WAITING or not p.command.is_motion:
+                    return 0.005
+                if now < p.earliest:
+                    return min(0.1, p.earliest - now)
+            command = build("battery?")
+            timeout = self.timebase.wall(self.timeouts.quick) + self.timeouts.wall_slack
+            ka = _Pending(command, now, timeout, 0.0, keepalive=True)
+            self._keepalive_pending = ka
+            self._last_send = now
+            self.keepalives_sent += 1
+            try:
+                self._sock.send(command.text.encode("ascii"))
+            except OSError:
+                pass
+        return min(0.1, timeout)
 
     # ------------------------------------------------------------------ hooks
     def subscribe(self, callback: Callable[[object], object]) -> Callable[[], None]:
@@ -353,24 +510,41 @@ class Tello:
         if self._closed:
             raise ClientClosedError(f"drone {self.host}: the client is closed")
 
+    def _gap_wall(self) -> float:
+        return self.timebase.wall(self.command_gap, floor=0.02)
+
     def _settle(self, command: Command) -> None:
-        """Wait for a quiet gap after the last datagram, and for late replies after a timeout."""
-        gap = self.timebase.wall(self.command_gap, floor=0.02)
-        window = self.timebase.wall(self.late_window) + self.timeouts.wall_slack
+        """Wait for a quiet gap after the last datagram, for late replies after a timeout, and for the keep-alive.
+
+        Returns with :attr:`_busy` set (no keep-alive starts until the command is in flight).
+        """
+        gap = self._gap_wall()
+        window = self.timebase.wall(self.settle_window) + self.timeouts.wall_slack
         with self._cv:
             while True:
-                left = self._last_datagram + gap - time.monotonic()
+                now = time.monotonic()
+                left = self._last_datagram + gap - now
                 if left > 0:
                     self._cv.wait(left)
                     continue
-                retry = _retryable(command) and all(q.command.name == command.name for q in self._outstanding)
-                if not self._outstanding or retry:
-                    return
-                deadline = time.monotonic() + window
-                while self._outstanding and (left := deadline - time.monotonic()) > 0:
-                    self._cv.wait(left)
-                self.never_answered.extend(q.command.text for q in self._outstanding)
-                self._outstanding.clear()
+                self._expire(now)
+                late = [q for q in self._suspects if q.state == _TIMEOUT and not q.waited]
+                retry = _retryable(command) and all(q.command.name == command.name for q in late)
+                if late and not retry:
+                    deadline = now + window
+                    while any(q in self._suspects for q in late) and (left := deadline - time.monotonic()) > 0:
+                        self._cv.wait(left)
+                    for q in late:
+                        q.waited = True
+                        if q in self._suspects:
+                            self.never_answered.append(q.command.text)
+                    continue  # a late reply may just have come: wait for the quiet gap again
+                ka = self._keepalive_pending
+                if ka is not None:  # let the keep-alive finish, so that two reads are never in flight
+                    self._cv.wait(max(0.002, min(0.1, ka.deadline - now + 0.002)))
+                    continue
+                self._busy = True
+                return
 
     def _timeout_for(self, command: Command) -> float:
         height = None
@@ -383,6 +557,21 @@ class Tello:
     def send(self, command: str | Command, timeout: float | None = None, *, attempt: int = 1) -> CommandOutcome:
         """Send one command and wait for its reply; never re-sent, never raises for the drone's answer.
 
+        What is guaranteed. The Tello's replies carry no sequence number, so a reply can be
+        told from an earlier command's only by its kind (a value for a read, ``ok`` or an
+        error otherwise) and its time. A command that timed out stays *outstanding* for
+        :attr:`late_window` emulated seconds after its timeout (plus 0.5 wall s); a reply
+        that arrives while an outstanding command could have sent it is credited to the
+        command in flight (if it fits) with ``unconfirmed=True``, and one outstanding
+        reply is then counted as still missing: either that command's or this one's. An
+        outcome with ``unconfirmed=False`` and a reply is this command's own reply,
+        provided that every reply arrives within :attr:`late_window` after its command's
+        timeout and that a duplicated reply follows its original within
+        :attr:`command_gap` (the emulator's faults with their default delays, and a real
+        Tello, do both). A reply is never taken for a command sent after it arrived, nor
+        an ``ok`` for a motion sooner than the motion can take. A ``TIMEOUT`` says
+        nothing about whether the drone acted: read the state stream.
+
         Parameters
         ----------
         command : str or Command
@@ -394,7 +583,8 @@ class Tello:
         -------
         CommandOutcome
             ``OK`` (``ok`` or a read answer, typed in ``value``), ``ERROR`` (the reply says
-            which), ``TIMEOUT`` (nothing in time; not re-sent) or ``SENT`` (``rc``).
+            which), ``TIMEOUT`` (nothing in time; not re-sent) or ``SENT`` (``rc``);
+            ``unconfirmed`` as above.
 
         Raises
         ------
@@ -410,44 +600,50 @@ class Tello:
         with self._slot:
             self._check_open()
             self._interrupted = False
-            self._settle(cmd)
-            if not cmd.expects_reply:
-                return self._send_unanswered(cmd)
-            wait = self._timeout_for(cmd) if timeout is None else float(timeout)
-            wall = self.timebase.wall(wait) + self.timeouts.wall_slack
-            earliest = self.timebase.wall(0.5 * self.envelope.min_duration(cmd))
-            was_airborne = self.airborne
-            if cmd.name == "takeoff":
-                self.airborne = True  # from now on it may be in the air, whatever the reply
-            sent_at = time.monotonic()
-            p = _Pending(cmd, sent_at, wall, earliest, attempt=attempt)
-            with self._cv:
-                self._pending = p
             try:
-                self._last_send = sent_at
-                self._sock.send(cmd.text.encode("ascii"))
+                self._settle(cmd)
+                if not cmd.expects_reply:
+                    return self._send_unanswered(cmd)
+                p, was_airborne = self._send_and_wait(cmd, timeout, attempt)
+            finally:
                 with self._cv:
-                    while p.state == _WAITING:
-                        left = p.deadline - time.monotonic()
-                        if left <= 0:
-                            p.state = _TIMEOUT
-                            self._outstanding.append(p)
-                            break
-                        self._cv.wait(left)
-                    self._pending = None
-            except BaseException:  # KeyboardInterrupt while waiting: the reply may still come
-                with self._cv:
-                    if p.state == _WAITING:
-                        p.state = _TIMEOUT
-                        self._outstanding.append(p)
-                    self._pending = None
-                self._interrupted = True  # no keep-alive until the caller acts again
-                raise
+                    self._busy = False
         outcome = self._outcome(p)
         self._after(cmd, outcome, was_airborne)
         self.outcomes.append(outcome)
         self._emit(outcome)
         return outcome
+
+    def _send_and_wait(self, cmd: Command, timeout: float | None, attempt: int) -> tuple[_Pending, bool]:
+        wait = self._timeout_for(cmd) if timeout is None else float(timeout)
+        wall = self.timebase.wall(wait) + self.timeouts.wall_slack
+        earliest = self.timebase.wall(0.5 * self.envelope.min_duration(cmd))
+        was_airborne = self._airborne
+        if cmd.name == "takeoff":
+            self.airborne = True  # from now on it may be in the air, whatever the reply
+        sent_at = time.monotonic()
+        p = _Pending(cmd, sent_at, wall, earliest, attempt=attempt)
+        with self._cv:
+            self._pending = p
+        try:
+            self._last_send = sent_at
+            self._sock.send(cmd.text.encode("ascii"))
+            with self._cv:
+                while p.state == _WAITING:
+                    left = p.deadline - time.monotonic()
+                    if left <= 0:
+                        self._suspect(p)
+                        break
+                    self._cv.wait(left)
+                self._pending = None
+        except BaseException:  # KeyboardInterrupt while waiting: the reply may still come
+            with self._cv:
+                if p.state == _WAITING:
+                    self._suspect(p)
+                self._pending = None
+            self._interrupted = True  # no keep-alive until the caller acts again
+            raise
+        return p, was_airborne
 
     def _outcome(self, p: _Pending) -> CommandOutcome:
         if p.state == _DONE:
@@ -455,20 +651,26 @@ class Tello:
             value = p.reply.typed_value(p.command.spec) if p.command.is_read else None
         else:
             status, value = Status.TIMEOUT, None
-        return CommandOutcome(self.host, p.command.text, status, p.reply if p.state == _DONE else None, value,
-                              p.sent_at, p.replied_at if p.state == _DONE else None, p.timeout, self.time_scale,
-                              p.attempt)
+        done = p.state == _DONE
+        return CommandOutcome(self.host, p.command.text, status, p.reply if done else None, value,
+                              p.sent_at, p.replied_at if done else None, p.timeout, self.time_scale,
+                              p.attempt, unconfirmed=done and p.unconfirmed)
 
     def _after(self, cmd: Command, outcome: CommandOutcome, was_airborne: bool) -> None:
-        reply = outcome.reply
+        """What the reply says of the drone; a reply that may be another command's changes nothing risky."""
+        reply, sure = outcome.reply, not outcome.unconfirmed
         if reply is not None and reply.kind is ReplyKind.MOTOR_STOP:
-            self.airborne = False
+            if sure:
+                self.airborne = False
         elif cmd.name == "takeoff" and outcome.status is Status.ERROR:
-            self.airborne = was_airborne
+            if sure and not was_airborne:
+                self._airborne = False
         elif cmd.name == "land" and outcome.ok:
-            self.airborne = False
+            if sure:
+                self.airborne = False
         elif cmd.name == "speed" and outcome.ok:
-            self.speed = float(cmd.args[0])
+            new = float(cmd.args[0])
+            self.speed = new if sure else min(self.speed, new)  # timeouts sized for the slower one
         elif cmd.name == "battery?" and outcome.ok:
             self.last_battery = outcome.value
 
@@ -502,18 +704,20 @@ class Tello:
         """
         deadline = time.monotonic() + self.timebase.wall(timeout)
         with self._cv:
-            if not self._outstanding:
+            timed_out = [q for q in self._suspects if q.state == _TIMEOUT]
+            if not timed_out:
                 return None
-            target = self._outstanding[-1]
+            target = next((q for q in reversed(timed_out) if not q.keepalive), timed_out[-1])
             while target.late_reply is None and (left := deadline - time.monotonic()) > 0:
                 self._cv.wait(left)
             return target.late_reply
 
     @property
     def outstanding(self) -> list[str]:
-        """Commands that timed out and may still be answered late."""
+        """Commands whose reply may still come (within their late window), oldest first."""
         with self._cv:
-            return [q.command.text for q in self._outstanding]
+            self._expire(time.monotonic())
+            return [q.command.text for q in self._suspects]
 
     # ------------------------------------------------------------ typed helpers
     def connect(self, wait_for_state: bool = True, attempts: int = 3) -> CommandOutcome:
@@ -621,28 +825,52 @@ class Tello:
         """Land, and make sure of it with the state stream.
 
         ``land`` is sent again only when the drone is known to be still in the air: after
-        an ``error`` reply (it was finishing an action), or a timeout while its fresh state
-        still shows height. ``error Motor stop`` means it is on the ground already; a
-        timeout with stale state means it cannot be reached, and nothing more is sent.
+        an ``error`` reply (it was finishing an action), a timeout while its fresh state
+        still shows height, or an ``unconfirmed`` ``ok`` (it may be an earlier command's)
+        after which the state does not show the floor within the landing's nominal time.
+        ``error Motor stop`` means it is on the ground already; a timeout with stale state
+        means it cannot be reached, and nothing more is sent.
         """
         outcome = self.land()
         for attempt in range(attempts):
             kind = outcome.reply.kind if outcome.reply is not None else None
-            if outcome.ok or kind is ReplyKind.MOTOR_STOP or (outcome.timed_out and self._on_ground()):
+            if outcome.ok and outcome.unconfirmed and self._wait_floor():
                 self.airborne = False
                 return outcome
-            if attempt == attempts - 1 or (outcome.timed_out and self.state_is_stale()):
+            sure = not outcome.unconfirmed
+            if (outcome.ok and sure) or (kind is ReplyKind.MOTOR_STOP and sure) or (
+                    outcome.timed_out and self._on_ground()):
+                self.airborne = False
+                return outcome
+            if attempt == attempts - 1 or ((outcome.timed_out or outcome.ok) and self.state_is_stale()):
                 return outcome
             if not outcome.timed_out:
                 time.sleep(self.timebase.wall(0.5))
             outcome = self.land()
         return outcome
 
-    def _on_ground(self) -> bool:
+    def _wait_floor(self) -> bool:
+        """Wait up to a landing's nominal time (plus 2 s) for fresh state on the floor."""
         if self.receiver is None:
             return False
         last = self.receiver.latest(self.host)
-        return last is not None and not self.receiver.is_stale(self.host) and last.state.h == 0 and last.state.tof <= 10
+        height = float(last.state.h) if last is not None else 300.0
+        deadline = time.monotonic() + self.timebase.wall(self.envelope.land_duration(height) + 2.0)
+        while not self._on_ground():
+            if time.monotonic() > deadline or self.state_is_stale():
+                return False
+            self.receiver.wait_for_state(self.host, timeout=0.5, after=time.monotonic())
+        return True
+
+    def _on_ground(self) -> bool:
+        """Fresh state on the floor (the last line, or :attr:`state_confirm` of them)."""
+        if self.receiver is None:
+            return False
+        if self._state_verdict(time.monotonic()) is False:
+            return True
+        last = self.receiver.latest(self.host)
+        return (last is not None and not self.receiver.is_stale(self.host) and last.state.h == 0
+                and last.state.tof <= self.floor_tof)
 
     # ----------------------------------------------------------------- state
     def latest_state(self) -> StateRecord | None:
@@ -678,6 +906,8 @@ class Tello:
         if self._closed:
             return
         self._closed = True
+        if self._state_sub is not None:
+            self._state_sub.cancel()
         self._loop.stop(self._thread, [self._sock])
         if self._owns_receiver and self.receiver is not None:
             self.receiver.close()

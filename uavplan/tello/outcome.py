@@ -2,7 +2,8 @@
 
 :class:`CommandOutcome` is what :meth:`Tello.send <uavplan.tello.client.Tello.send>`
 returns; it never raises for what the drone did. A timed-out motion is *not* re-sent:
-the outcome says so, and the caller decides with the state stream in hand.
+the outcome says so, and the caller decides with the state stream in hand. A reply that
+may be an earlier command's is credited with ``unconfirmed=True``.
 :class:`DroppedReply` records a datagram that was received but credited to no command
 (a late reply, a duplicate, one that does not fit the command in flight).
 """
@@ -48,6 +49,13 @@ class CommandOutcome:
         Of the client, to turn wall times into emulated ones.
     attempt : int
         1, or the attempt number of a retried read.
+    unconfirmed : bool
+        The credited reply may be the late or held-back reply of an earlier command (one
+        that timed out less than the client's ``late_window`` before, or whose reply may
+        have been credited in its place): the SDK's replies carry no sequence number, so
+        only the state stream can confirm what the drone did. Always ``False`` without a
+        reply. See :meth:`Tello.send <uavplan.tello.client.Tello.send>` for what
+        ``False`` guarantees.
     """
 
     host: str
@@ -60,6 +68,7 @@ class CommandOutcome:
     timeout: float
     time_scale: float = 1.0
     attempt: int = 1
+    unconfirmed: bool = False
 
     @property
     def ok(self) -> bool:
@@ -87,7 +96,8 @@ class CommandOutcome:
                     "(check the state stream before deciding)")
         if self.status is Status.SENT:
             return f"{who} sent (the drone does not answer it)"
-        return f"{who} -> {self.reply.text!r} after {self.duration:.2f} s"
+        note = " (unconfirmed: it may be an earlier command's late reply)" if self.unconfirmed else ""
+        return f"{who} -> {self.reply.text!r} after {self.duration:.2f} s{note}"
 
     def raise_for_error(self) -> CommandOutcome:
         """Raise :class:`~uavplan.tello.errors.TelloCommandError` unless OK or SENT; else return self."""

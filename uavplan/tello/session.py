@@ -18,9 +18,24 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 
 from uavplan.tello.addresses import DEFAULT_BASE, LOOPBACK_CLIENT
+from uavplan.tello.client import DEFAULT_LATE_WINDOW
 from uavplan.tello.emulator import Drift, Emulator, FaultConfig
 from uavplan.tello.state_receiver import StateReceiver
 from uavplan.tello.swarm import Swarm
+
+
+def late_window_for(faults: FaultConfig | None) -> float:
+    """The client's ``late_window`` [emulated s] that covers an emulator's fault delays.
+
+    A reply may come ``late_delay`` (plus ``duplicate_delay`` for its copy) or
+    ``reorder_hold`` after it was due; the window is the largest of these plus 2 s, and
+    never less than :data:`~uavplan.tello.client.DEFAULT_LATE_WINDOW`.
+
+    >>> late_window_for(FaultConfig(reorder_hold=60.0))
+    62.0
+    """
+    cfg = faults or FaultConfig()
+    return max(DEFAULT_LATE_WINDOW, cfg.late_delay + cfg.duplicate_delay + 2.0, cfg.reorder_hold + 2.0)
 
 
 @contextmanager
@@ -32,7 +47,8 @@ def emulated_swarm(drones: int = 4, *, time_scale: float = 10.0, seed: int | Non
     """Start an :class:`Emulator` on free ports and a :class:`Swarm` on it; yield ``(emulator, swarm)``.
 
     On exit the swarm lands what is in the air and every socket is closed. Emulator
-    parameters are named here (and ``emulator_options``); the rest goes to the Swarm.
+    parameters are named here (and ``emulator_options``); the rest goes to the Swarm. The
+    clients' ``late_window`` defaults to :func:`late_window_for` the faults.
     """
     receiver = StateReceiver(bind_ip=LOOPBACK_CLIENT, port=0, time_scale=time_scale)
     try:
@@ -41,6 +57,7 @@ def emulated_swarm(drones: int = 4, *, time_scale: float = 10.0, seed: int | Non
                        keep_state_lines=keep_state_lines, **(emulator_options or {}))
         with emu:
             swarm_options.setdefault("envelope", emu.envelope)
+            swarm_options.setdefault("late_window", late_window_for(emu.faults))
             with Swarm(emu.addresses, time_scale=time_scale, receiver=receiver, **swarm_options) as swarm:
                 yield emu, swarm
     finally:

@@ -88,7 +88,7 @@ class Swarm:
         Emulated seconds after which a drone's state counts as stale.
     **options
         Passed to every :class:`~uavplan.tello.client.Tello` (``keepalive``,
-        ``timeouts``, ``late_window``, ``envelope`` …).
+        ``timeouts``, ``late_window``, ``settle_window``, ``envelope`` …).
     """
 
     _close_order = 0
