@@ -12,8 +12,10 @@ from uavplan.data import REPO_ROOT
 from uavplan.errors import InvalidInputError
 from uavplan.fleet import STRATEGIES, plan_fleet
 from uavplan.fleet.check import check_fleet
+from uavplan.fleet.flight_time import predicted_time_s
 from uavplan.fleet.report import DroneFailure, DronePlan, PlanReport, Reason
 from uavplan.fleet.scenarios import random_scenario
+from uavplan.fleet.spacetime import timed_route_from_route
 from uavplan.world.rooms import Room
 from uavplan.world.voxel_map import VoxelMap
 

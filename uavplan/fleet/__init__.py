@@ -19,10 +19,9 @@ Public names:
 
 from uavplan.fleet.cbs import cbs
 from uavplan.fleet.check import FleetCheck, check_fleet, pair_gaps
-from uavplan.fleet.compare import compare, markdown_table, summarise
+from uavplan.fleet.compare import STRATEGIES, compare, markdown_table, plan_fleet, summarise
 from uavplan.fleet.mapf import MapfInstance
 from uavplan.fleet.plan_file import plan_to_dict, read_plan, write_plan
-from uavplan.fleet.planner import STRATEGIES, plan_fleet
 from uavplan.fleet.prioritized import prioritized
 from uavplan.fleet.report import ConnectivityComparison, DroneFailure, DronePlan, PlanReport, Reason, format_report
 from uavplan.fleet.scenarios import Scenario, random_scenario
