@@ -8,7 +8,7 @@ import pytest
 
 from uavplan.notebook_runner import execute
 
-NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("[0-9][0-9]_*.py"))
+NOTEBOOKS = sorted((Path(__file__).resolve().parents[2] / "notebooks").glob("[0-9][0-9]_*.py"))
 
 
 @pytest.mark.notebook

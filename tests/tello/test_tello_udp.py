@@ -165,79 +165,64 @@ def test_a_lost_read_reply_is_retried():
         assert [c for _, _, c in emu.commands(host)] == ["command", "battery?", "battery?"]
 
 
-def test_a_duplicated_reply_is_dropped_and_not_credited_to_the_next_command():
-    with fly_one() as (emu, swarm):
-        t, host = swarm[0], emu.hosts[0]
-        t.connect()
-        t.takeoff()
-        emu.inject(host, "duplicate")
-        assert t.forward(50).ok
-        assert t.set_speed(50).ok  # a quick "ok" right after: must be its own
-        assert emu.stats(host)["duplicate"] == 1
-        assert [d.reason for d in t.dropped] == ["unexpected"]
-        assert_no_resend_and_right_attribution(emu, t)
+def test_a_duplicated_reply_is_dropped_and_not_credited_to_the_next_command(airborne):
+    emu, t, host = airborne
+    emu.inject(host, "duplicate")
+    assert t.forward(50).ok
+    assert t.set_speed(50).ok  # a quick "ok" right after: must be its own
+    assert emu.stats(host)["duplicate"] == 1
+    assert [d.reason for d in t.dropped] == ["unexpected"]
+    assert_no_resend_and_right_attribution(emu, t)
 
 
-def test_a_late_reply_is_dropped_not_credited_to_the_next_command():
-    with fly_one() as (emu, swarm):
-        t, host = swarm[0], emu.hosts[0]
-        t.connect()
-        t.takeoff()
-        emu.inject(host, "late")  # the reply comes 12 s (emulated) after it is due
-        out = t.forward(50)
-        assert out.timed_out
-        assert t.outstanding == ["forward 50"]
-        follow = t.set_speed(60)  # waits for the late reply first
-        assert follow.ok and not follow.unconfirmed  # the late reply came alone: nothing is missing
-        late = [d for d in t.dropped if d.reason == "late"]
-        assert [(d.text, d.late_for) for d in late] == [("ok", "forward 50")]
-        assert late[0].received_at < follow.sent_at
-        assert_no_resend_and_right_attribution(emu, t)
+def test_a_late_reply_is_dropped_not_credited_to_the_next_command(airborne):
+    emu, t, host = airborne
+    emu.inject(host, "late")  # the reply comes 12 s (emulated) after it is due
+    out = t.forward(50)
+    assert out.timed_out
+    assert t.outstanding == ["forward 50"]
+    follow = t.set_speed(60)  # waits for the late reply first
+    assert follow.ok and not follow.unconfirmed  # the late reply came alone: nothing is missing
+    late = [d for d in t.dropped if d.reason == "late"]
+    assert [(d.text, d.late_for) for d in late] == [("ok", "forward 50")]
+    assert late[0].received_at < follow.sent_at
+    assert_no_resend_and_right_attribution(emu, t)
 
 
-def test_the_late_reply_can_be_awaited_explicitly():
-    with fly_one() as (emu, swarm):
-        t, host = swarm[0], emu.hosts[0]
-        t.connect()
-        t.takeoff()
-        emu.inject(host, "late")
-        assert t.forward(50).timed_out
-        late = t.wait_late_reply(10.0)
-        assert late is not None and late.late_for == "forward 50" and late.reason == "late"
-        assert t.outstanding == []
-        turn = t.cw(90)
-        assert turn.ok and not turn.unconfirmed
-        assert_no_resend_and_right_attribution(emu, t)
+def test_the_late_reply_can_be_awaited_explicitly(airborne):
+    emu, t, host = airborne
+    emu.inject(host, "late")
+    assert t.forward(50).timed_out
+    late = t.wait_late_reply(10.0)
+    assert late is not None and late.late_for == "forward 50" and late.reason == "late"
+    assert t.outstanding == []
+    turn = t.cw(90)
+    assert turn.ok and not turn.unconfirmed
+    assert_no_resend_and_right_attribution(emu, t)
 
 
-def test_a_reordered_reply_is_not_taken_for_the_next_one():
-    with fly_one() as (emu, swarm):
-        t, host = swarm[0], emu.hosts[0]
-        t.connect()
-        t.takeoff()
-        emu.inject(host, "reorder")  # held back until the next reply, then sent after it
-        assert t.forward(50).timed_out
-        turn = t.cw(90)
-        assert turn.ok and turn.unconfirmed  # the held reply comes right behind it: it could have been either
-        time.sleep(0.2)
-        assert emu.stats(host)["reorder"] == 1
-        assert [d.reason for d in t.dropped] == ["unexpected"]
-        assert_no_resend_and_right_attribution(emu, t)
+def test_a_reordered_reply_is_not_taken_for_the_next_one(airborne):
+    emu, t, host = airborne
+    emu.inject(host, "reorder")  # held back until the next reply, then sent after it
+    assert t.forward(50).timed_out
+    turn = t.cw(90)
+    assert turn.ok and turn.unconfirmed  # the held reply comes right behind it: it could have been either
+    time.sleep(0.2)
+    assert emu.stats(host)["reorder"] == 1
+    assert [d.reason for d in t.dropped] == ["unexpected"]
+    assert_no_resend_and_right_attribution(emu, t)
 
 
-def test_error_not_joystick_is_reported_and_nothing_moves():
-    with fly_one() as (emu, swarm):
-        t, host = swarm[0], emu.hosts[0]
-        t.connect()
-        t.takeoff()
-        emu.inject(host, "not_joystick")
-        out = t.forward(100)
-        assert out.status is Status.ERROR and out.reply.kind is ReplyKind.NOT_JOYSTICK
-        assert emu.truth(host)["x"][-1] == 0.0
-        with pytest.raises(Exception, match="Not joystick"):
-            out.raise_for_error()
-        assert t.forward(100).ok
-        assert_no_resend_and_right_attribution(emu, t)
+def test_error_not_joystick_is_reported_and_nothing_moves(airborne):
+    emu, t, host = airborne
+    emu.inject(host, "not_joystick")
+    out = t.forward(100)
+    assert out.status is Status.ERROR and out.reply.kind is ReplyKind.NOT_JOYSTICK
+    assert emu.truth(host)["x"][-1] == 0.0
+    with pytest.raises(Exception, match="Not joystick"):
+        out.raise_for_error()
+    assert t.forward(100).ok
+    assert_no_resend_and_right_attribution(emu, t)
 
 
 def test_lost_and_garbled_state_lines_and_stray_binary_datagrams_are_counted():
