@@ -145,5 +145,5 @@ assert tello.path[:3] == ((1, 0, 0), (1, 0, 1), (1, 0, 2))  # climbs straight to
 assert tello.path[-2:] == ((4, 1, 1), (4, 1, 0))  # lands from the 0.75 m layer
 assert (tello.cost + 1) * 0.5 == 4.5 and routes["thesis"].cost == tello.cost
 kernel, reference = timings["kernel"][0], timings["reference"][0]
-assert kernel.route == reference.route and kernel.cost == reference.cost
+assert kernel.path == reference.path and kernel.cost == reference.cost
 assert lengths[26] <= lengths[18] < lengths[6] and math.isclose(lengths[6], 4.5)

@@ -41,8 +41,8 @@ from uavplan.data import path as data_path
 from uavplan.data import shared_path
 from uavplan.fleet import plan_fleet
 from uavplan.flight import emulated_fleet, fly_fleet
-from uavplan.mission import Geofence, to_mission
-from uavplan.sdk import COMMANDS, DEFAULT_TIMING, replay
+from uavplan.mission import missions_for
+from uavplan.sdk import COMMANDS, replay
 from uavplan.viz import plot_state_machine, save_figure
 from uavplan.world import Room
 
@@ -77,15 +77,13 @@ table3
 # %%
 rooms = {n: Room.load(data_path("environments", f"thesis-{n}.json")) for n in (1, 2, 3)}
 reports = {n: plan_fleet(room.voxel_map, room.drones, "thesis") for n, room in rooms.items()}
-fences = {n: Geofence.from_voxel_map(room.voxel_map) for n, room in rooms.items()}
 originals = {n: json.loads(shared_path("data", "thesis-original", f"environment{n}_planned_routes.json").read_text())
              for n in (1, 2, 3)}
 
 
 def missions(n: int, style: str, time_scale: float = 1.0) -> dict:
-    report = reports[n]
-    return {k: to_mission(p, report.limits, style, geofence=fences[n], takeoff_height_m=TAKEOFF_M,
-                          timing=DEFAULT_TIMING.at_time_scale(time_scale)) for k, p in report.plans.items()}
+    """Every drone's mission in room n, with the room's geofence, from a Tello's 0.8 m take-off."""
+    return missions_for(reports[n], style, takeoff_height_m=TAKEOFF_M, time_scale=time_scale)
 
 
 env1 = {style: missions(1, style) for style in ("thesis", "compact")}

@@ -47,7 +47,7 @@ folder = (tables_dir().parent / "flights" / "08-live") if tables_dir() else temp
 # ## The plan: room 3, four drones, the thesis's command style
 
 # %%
-room, report = plan_room("thesis-3.json")
+room, report = plan_room("thesis-3.json", "thesis")
 for k, plan in report.plans.items():
     print(f"drone {k}: {plan.length_m:.1f} m, {len(plan.waypoints_m)} waypoints")
 

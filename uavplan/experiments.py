@@ -77,8 +77,9 @@ class RecordedFlight:
         return table
 
 
-def plan_room(room_file: str | Path, limits: str = "thesis") -> tuple[Any, Any]:
-    """``(room, report)``: a room file planned for every drone (the thesis's limits by default)."""
+def plan_room(room_file: str | Path, limits: Any) -> tuple[Any, Any]:
+    """``(room, report)``: a room file (a path, or a name in ``data/environments``) planned for every
+    drone under ``limits`` (a :class:`~uavplan.constraints.FlightLimits` or a preset's name)."""
     from uavplan.data import path as data_path
     from uavplan.fleet import plan_fleet
     from uavplan.world.rooms import Room
@@ -310,7 +311,7 @@ def run_experiments(folder: str | Path, *, environments: tuple[int, ...] = (1, 2
     flights: dict = {}
     for env in environments:
         room_file = THESIS_ROOMS[env]
-        _room, report = plan_room(room_file)
+        _room, report = plan_room(room_file, "thesis")  # the thesis's planner: its Tables V-IX
         runs = ([(None, Drift())] if exact else []) + [(seed, drift) for seed in seeds]
         for style in styles:
             for seed, d in runs:

@@ -21,7 +21,7 @@ from uavplan.tello.emulator import Drift
 HERE = Path(__file__).resolve().parent
 
 if __name__ == "__main__":
-    _room, report = plan_room("thesis-3.json")
+    _room, report = plan_room("thesis-3.json", "thesis")
     for name, style, drift in (("thesis-3-drift", "thesis", EXPERIMENT_DRIFT), ("thesis-3-exact", "compact", Drift())):
         remove_flight(HERE / name)
         flight = fly_recorded(report, HERE / name, style=style, time_scale=5.0, seed=3, drift=drift, label=name,

@@ -37,7 +37,7 @@ def test_references_from_a_plan_when_the_log_has_no_missions(tmp_path, capsys):
     meta = json.loads((flight / "meta.json").read_text())
     meta["mission"] = meta["plan"] = None
     (flight / "meta.json").write_text(json.dumps(meta))
-    _room, report = plan_room("thesis-3.json")
+    _room, report = plan_room("thesis-3.json", "thesis")
     write_plan(report, tmp_path / "plan.json")
     assert main(["analyze", str(flight), "--plan", str(tmp_path / "plan.json"), "--style", "compact",
                  "--align", "nearest", "--no-figures", "--out", str(tmp_path / "a")]) == 0

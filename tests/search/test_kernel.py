@@ -104,7 +104,7 @@ def check_against_references(blocked, start, goal, connectivity):
         assert_valid_route(blocked, result.path, result.cost, connectivity)
         assert result.reason is None
     else:
-        assert result.cost == math.inf and result.path == [] and "cannot be reached" in result.reason
+        assert result.cost == math.inf and result.path == [] and result.reason == "unreachable" and "cannot be reached" in result.message
     assert result.expanded == [] and result.queued == [] and result.distance is None
     assert result.extra["n_expanded"] == result.n_expanded > 0 and result.extra["n_queued"] >= 1
 
@@ -206,7 +206,7 @@ def test_unreachable_goal_is_a_result():
     r = grid_astar(blocked, (0, 0, 0), (4, 4, 4), 26)
     assert not r.found and r.path == [] and r.cost == math.inf
     assert r.n_expanded == 2 * 5 * 5  # every cell on the start's side
-    assert "(4, 4, 4)" in r.reason
+    assert r.reason == "unreachable" and "(4, 4, 4)" in r.message
 
 
 def test_numpy_integer_cells_and_non_contiguous_maps():

@@ -12,7 +12,7 @@ from uavplan.telemetry.odometry import odometry_error
 @pytest.mark.udp
 @pytest.mark.parametrize("style", ["thesis", "compact"])
 def test_an_exact_emulated_flight_has_zero_error(style, tmp_path):
-    _room, report = plan_room("thesis-2.json")
+    _room, report = plan_room("thesis-2.json", "thesis")
     flight = fly_recorded(report, tmp_path / style, style=style, time_scale=10.0, seed=4)
     assert flight.fleet.all_landed
     along = analyze(flight.log, method="nearest").table()

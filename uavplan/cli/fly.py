@@ -39,8 +39,7 @@ from uavplan.flight.events import Event
 from uavplan.flight.executor import RecoveryPolicy
 from uavplan.flight.fleet import MODES, emulated_fleet, emulator_hosts, fly_fleet
 from uavplan.flight.plan_input import FlightPlan
-from uavplan.mission.mission import MissionError
-from uavplan.mission.translate import STYLES, to_mission
+from uavplan.mission import STYLES, missions_for
 from uavplan.sdk.envelope import FlightEnvelope
 from uavplan.sdk.timing import DEFAULT_TIMING
 from uavplan.tello.addresses import COMMAND_PORT
@@ -266,17 +265,13 @@ def run(args: argparse.Namespace, client_factory: Callable | None = None) -> int
         if args.events and not args.dry_run:
             check_events_dir(args.events)
         timing = DEFAULT_TIMING.at_time_scale(args.time_scale) if args.emulate else DEFAULT_TIMING
-        missions, problems = {}, {}
-        for k in chosen:
-            d = plan.drones[k]
-            if not d.ok:
-                problems[k] = f"no route: {d.reason}: {d.message}"
-                continue
-            try:
-                missions[k] = to_mission(d, plan.limits, args.style, geofence=plan.geofence, takeoff_height_m=takeoff,
-                                         heading_deg=args.heading, timing=timing)
-            except MissionError as exc:
-                problems[k] = f"cannot be flown: {exc}"
+        problems = {k: f"no route: {plan.drones[k].reason}: {plan.drones[k].message}"
+                    for k in chosen if not plan.drones[k].ok}
+        untranslatable: dict = {}
+        missions = missions_for(plan, args.style, geofence=plan.geofence, takeoff_height_m=takeoff,
+                                heading_deg=args.heading, timing=timing, drones=chosen, problems=untranslatable)
+        problems.update({k: f"cannot be flown: {text}" for k, text in untranslatable.items()})
+        problems = {k: problems[k] for k in chosen if k in problems}
         hosts = parse_hosts(args.hosts, list(missions)) if args.hosts else None
         if args.emulate:
             hosts = {k: (ip, COMMAND_PORT) for k, ip in emulator_hosts(list(missions)).items()}
