@@ -21,8 +21,8 @@ from __future__ import annotations
 
 from hypothesis import given
 from shapely.geometry import box
-from tests.decompose.test_decompose_properties import general_rooms, lattice_rooms
 
+from tests.decompose.test_decompose_properties import general_rooms, lattice_rooms
 from uavplan.decompose import vertical_decomposition
 from uavplan.world.polygon_map import PolygonMap
 

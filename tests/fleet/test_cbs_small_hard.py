@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from tests.fleet.test_cbs_optimal import SHORT, drone_optimum, mapf_optimum
 
+from tests.fleet.test_cbs_optimal import SHORT, drone_optimum, mapf_optimum
 from uavplan.constraints import TELLO
 from uavplan.fleet.cbs import cbs
 from uavplan.fleet.check import check_fleet, check_mapf

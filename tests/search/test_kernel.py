@@ -104,7 +104,8 @@ def check_against_references(blocked, start, goal, connectivity):
         assert_valid_route(blocked, result.path, result.cost, connectivity)
         assert result.reason is None
     else:
-        assert result.cost == math.inf and result.path == [] and result.reason == "unreachable" and "cannot be reached" in result.message
+        assert result.cost == math.inf and result.path == [] and result.reason == "unreachable"
+        assert "cannot be reached" in result.message
     assert result.expanded == [] and result.queued == [] and result.distance is None
     assert result.extra["n_expanded"] == result.n_expanded > 0 and result.extra["n_queued"] >= 1
 
