@@ -68,22 +68,7 @@ def read_json_file(path: str | os.PathLike, what: str = "file") -> Any:
     the message (``"room file"``, ``"plan file"``).
     """
     source = os.fspath(path)
-    p = Path(source)
-    if not p.exists():
-        raise MapFormatError(f"{what} not found", source)
-    if p.is_dir():
-        raise MapFormatError(f"{what} is a folder, not a file", source)
-    try:
-        size = p.stat().st_size
-        if size > MAX_JSON_BYTES:
-            raise MapFormatError(f"{what} of {size} bytes exceeds the {MAX_JSON_BYTES}-byte limit", source)
-        raw = p.read_bytes()
-    except OSError as exc:
-        raise MapFormatError(f"cannot read the {what}: {exc.strerror or exc}", source) from None
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        raise MapFormatError(f"{what} is not UTF-8 text (a binary file?)", source) from None
+    text = read_text_file(source, what, MAX_JSON_BYTES, allow_nul=True)
     return parse_json_text(text, source, what)
 
 
@@ -253,9 +238,10 @@ class atomic_path:
 MAX_TEXT_BYTES = 256 * 1024 * 1024
 
 
-def read_text_file(path: str | os.PathLike, what: str = "file", max_bytes: int = MAX_TEXT_BYTES) -> str:
+def read_text_file(path: str | os.PathLike, what: str = "file", max_bytes: int = MAX_TEXT_BYTES,
+                   allow_nul: bool = False) -> str:
     """The UTF-8 text of ``path``; a missing file, a folder, a file over ``max_bytes`` or one that
-    is not UTF-8 text is a :class:`MapFormatError` naming it."""
+    is not UTF-8 text (or, unless ``allow_nul``, holds NUL bytes) is a :class:`MapFormatError` naming it."""
     source = os.fspath(path)
     p = Path(source)
     if not p.exists():
@@ -269,7 +255,7 @@ def read_text_file(path: str | os.PathLike, what: str = "file", max_bytes: int =
         raw = p.read_bytes()
     except OSError as exc:
         raise MapFormatError(f"cannot read the {what}: {exc.strerror or exc}", source) from None
-    if b"\x00" in raw:
+    if b"\x00" in raw and not allow_nul:
         raise MapFormatError(f"{what} is not text (it holds NUL bytes)", source)
     try:
         return raw.decode("utf-8-sig")

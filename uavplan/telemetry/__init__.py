@@ -14,7 +14,7 @@ Public names (imported on first use, so ``import uavplan.telemetry`` loads no pa
 
 from __future__ import annotations
 
-import importlib
+from uavplan.lazy import lazy_exports
 
 _MODULES = {
     "uavplan.telemetry.recorder": ("FlightRecorder",),
@@ -25,15 +25,4 @@ _MODULES = {
     "uavplan.telemetry.simulate": ("simulate_flight",),
     "uavplan.telemetry.thesis_results": ("thesis_tables", "FIGURE_ONLY"),
 }
-_EXPORTS = {name: module for module, names in _MODULES.items() for name in names}
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        return getattr(importlib.import_module(_EXPORTS[name]), name)
-    raise AttributeError(f"module 'uavplan.telemetry' has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(list(globals()) + list(_EXPORTS))
+__getattr__, __dir__, __all__ = lazy_exports("uavplan.telemetry", _MODULES)

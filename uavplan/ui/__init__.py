@@ -13,24 +13,12 @@ The names are imported on first use, so ``import uavplan.ui`` does not load ipyw
 
 from __future__ import annotations
 
-import importlib
+from uavplan.lazy import lazy_exports
 
-_EXPORTS = {
-    "EnvironmentBuilder": "uavplan.ui.builder",
-    "DroneSetup": "uavplan.ui.drone_setup",
-    "PlanView": "uavplan.ui.plan_view",
-    "FlightPanel": "uavplan.ui.flight_panel",
-    "ControlPad": "uavplan.ui.control_pad",
-}
-
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        return getattr(importlib.import_module(_EXPORTS[name]), name)
-    raise AttributeError(f"module 'uavplan.ui' has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(list(globals()) + list(_EXPORTS))
+__getattr__, __dir__, __all__ = lazy_exports("uavplan.ui", {
+    "uavplan.ui.builder": ("EnvironmentBuilder",),
+    "uavplan.ui.drone_setup": ("DroneSetup",),
+    "uavplan.ui.plan_view": ("PlanView",),
+    "uavplan.ui.flight_panel": ("FlightPanel",),
+    "uavplan.ui.control_pad": ("ControlPad",),
+})

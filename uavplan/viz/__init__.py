@@ -16,7 +16,7 @@ Public names (imported on first use, so ``import uavplan.viz`` loads no plotting
 
 from __future__ import annotations
 
-import importlib
+from uavplan.lazy import lazy_exports
 
 _MODULES = {
     "uavplan.viz.grid": ("plot_grid", "plot_path", "plot_wave", "plot_search", "plot_counts", "plot_grid_route_3d"),
@@ -31,15 +31,4 @@ _MODULES = {
     "uavplan.viz.live": ("LiveSupervisor",),
     "uavplan.viz.figures": ("save_figure", "figures_dir"),
 }
-_EXPORTS = {name: module for module, names in _MODULES.items() for name in names}
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        return getattr(importlib.import_module(_EXPORTS[name]), name)
-    raise AttributeError(f"module 'uavplan.viz' has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(list(globals()) + list(_EXPORTS))
+__getattr__, __dir__, __all__ = lazy_exports("uavplan.viz", _MODULES)
