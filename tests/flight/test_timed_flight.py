@@ -1,4 +1,4 @@
-"""Time-aware plans flown on the emulator, kept in step by the schedule gate (issue 9, flying timed plans).
+"""Time-aware plans flown on the emulator, kept in step by the schedule gate.
 
 The referee is the emulator's ground truth: every drone's true pose log, interpolated here
 on one time grid every 0.05 emulated s, and the separation rule of Reibán 2021, Table I

@@ -3,7 +3,7 @@
 The planner's report uses the missions' timing model (:mod:`uavplan.sdk.timing`: take-off,
 the climb, every move with its acceleration at the cruise speed, landing, and the client's gap
 between commands), so that the time ``uavplan plan`` prints is the time ``uavplan fly``
-predicts and the emulator flies (issue 6). The route is timed as the compact-style mission
+predicts and the emulator flies. The route is timed as the compact-style mission
 of a Tello that takes off to its real 0.8 m.
 
 >>> from uavplan.constraints import TELLO

@@ -1,4 +1,4 @@
-"""Timed missions: a drone's schedule (issue 9) as SDK commands, one schedule step at a time.
+"""Timed missions: a drone's time-aware schedule as SDK commands, one schedule step at a time.
 
 Beyond the thesis (Reibán 2021, section VIII flies time-less routes all at once). A
 :class:`~uavplan.fleet.spacetime.schedule.TimedRoute` says where each drone is and when; to keep it,

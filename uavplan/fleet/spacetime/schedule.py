@@ -4,15 +4,15 @@ The thesis (Reibán 2021, section VI-C) plans routes without time: every earlier
 a permanent obstacle. A *timed* route also says when each voxel is reached, so two drones
 may use the same air at different moments. This module holds
 
-* the **timing model** of the discretised space-time search, :func:`step_timing` — one
-  function, so that the missions' timing model (issue 6) can replace it;
+* the **step-timing model** of the discretised space-time search, :func:`step_timing` (the
+  missions' timing model, :mod:`uavplan.sdk.timing`, times the SDK commands themselves);
 * :class:`TimedRoute`, the plain-data schedule of one drone (metre waypoints with times),
   which the independent checker :func:`uavplan.fleet.check.check_fleet` reads;
 * :func:`timed_route_from_route`, the schedule of a route flown without waiting (how the
   thesis's drones flew their time-less routes: all at once from ``t = 0``).
 
-The timing model (until issue 6 has one)
-----------------------------------------
+The step-timing model
+---------------------
 Time advances in *ticks*; one tick is the time to fly one voxel at the cruise speed
 (``voxel_size / cruise_speed``: 0.5 m at 0.5 m/s gives 1 s). A hover lasts one tick.
 
@@ -190,7 +190,7 @@ class TimedRoute:
 
     @property
     def voxels(self) -> tuple[tuple[int, int, int], ...]:
-        """The voxels visited, floor to floor, hovers dropped and pad columns filled in (issue 4's route form)."""
+        """The voxels visited, floor to floor, hovers dropped and pad columns filled in (the form of a sequential plan's route)."""
         out: list = []
         for w in self.waypoints:
             if out and w.kind in ("takeoff", "land"):
