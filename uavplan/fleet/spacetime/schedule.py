@@ -190,7 +190,7 @@ class TimedRoute:
 
     @property
     def voxels(self) -> tuple[tuple[int, int, int], ...]:
-        """The voxels visited, floor to floor, hovers dropped and pad columns filled in (the form of a sequential plan's route)."""
+        """The voxels visited, floor to floor, hovers dropped, pad columns filled in (a sequential route's form)."""
         out: list = []
         for w in self.waypoints:
             if out and w.kind in ("takeoff", "land"):
