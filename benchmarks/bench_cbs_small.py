@@ -14,7 +14,7 @@ complete search). Printed: the median, 90th percentile and worst CBS time, how m
 instances were not solved optimally, and the slowest instances. ``--plain`` also runs
 CBS without merging (``merge_threshold=None``) with a short time limit, for comparison.
 
-Not a test: speed is never asserted (tests/test_cbs_small_hard.py checks the answers
+Not a test: speed is never asserted (tests/fleet/test_cbs_small_hard.py checks the answers
 against an independent brute force).
 """
 

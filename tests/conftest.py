@@ -2,7 +2,7 @@
 
 The shared reference data (../shared or $UAVPLAN_SHARED) is found through
 :func:`uavplan.data.shared_path`; tests that need it skip with the reason when it is
-missing, except under CI (CI=true), where a missing folder is a failure.
+missing, except under CI (CI set to anything), where a missing folder is a failure.
 """
 
 from __future__ import annotations

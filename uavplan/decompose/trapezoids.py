@@ -170,7 +170,7 @@ def vertical_decomposition(polygon_map: PolygonMap) -> CellDecomposition:
     O(n log n) comparisons for n vertices; see the module docstring for the sweep, the
     degenerate cases and the cost of the list used as the sweep status. The number of
     cells is at most n + h + 1 for h obstacles none of which touches the walls, with
-    equality when no two vertices share an x (see ``tests/test_decompose_bounds.py``).
+    equality when no two vertices share an x (see ``tests/decompose/test_decompose_bounds.py``).
 
     Examples
     --------

@@ -41,9 +41,9 @@ Known error growth
 
 On emulated flights without drift the estimate stays within **2 cm horizontally and
 5 cm in height** of the true pose when the lines are received on time
-(``tests/test_odometry.py``), and within 5 cm horizontally over UDP at a time scale of
+(``tests/telemetry/test_odometry.py``), and within 5 cm horizontally over UDP at a time scale of
 10, where the receive times jitter by tens of emulated milliseconds
-(``tests/test_analysis_emulated.py``); a gap in the stream (a silent drone, a paused
+(``tests/telemetry/test_analysis_emulated.py``); a gap in the stream (a silent drone, a paused
 computer) adds the motion of the gap that the trapezoid cannot see. With drift its
 horizontal error grows with the distance flown, at the rate of the length error for a
 scale drift, faster for a heading drift (:func:`error_growth` measures the rate).
