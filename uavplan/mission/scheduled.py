@@ -47,7 +47,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from uavplan.constraints import FlightLimits, resolve_limits
+from uavplan.constraints import TELLO_TAKEOFF_HEIGHT_M, FlightLimits, resolve_limits
 from uavplan.mission.geofence import Geofence
 from uavplan.mission.mission import Mission, MissionError, MissionStep
 from uavplan.mission.translate import MIN_MOVE_CM
@@ -153,7 +153,7 @@ def _move(drone: Any, index: int, a: Point, b: Point, speed: int) -> str:
 
 
 def to_timed_mission(schedule: Any, limits: FlightLimits | str = "tello", *, geofence: Geofence | None = None,
-                     takeoff_height_m: float = 0.8, timing: TimingModel | None = None) -> TimedMission:
+                     takeoff_height_m: float = TELLO_TAKEOFF_HEIGHT_M, timing: TimingModel | None = None) -> TimedMission:
     """Translate one drone's schedule into a :class:`TimedMission` (see the module notes).
 
     Parameters
@@ -228,7 +228,7 @@ def to_timed_mission(schedule: Any, limits: FlightLimits | str = "tello", *, geo
     return TimedMission(mission, tuple(TimedStep(*s) for s in spans), schedule)
 
 
-def timed_missions(report: Any, *, geofence: Geofence | None = None, takeoff_height_m: float = 0.8,
+def timed_missions(report: Any, *, geofence: Geofence | None = None, takeoff_height_m: float = TELLO_TAKEOFF_HEIGHT_M,
                    timing: TimingModel | None = None) -> dict:
     """Timed missions of every planned drone of a :class:`~uavplan.fleet.time_aware.PlanReport`.
 
