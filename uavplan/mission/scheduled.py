@@ -153,7 +153,8 @@ def _move(drone: Any, index: int, a: Point, b: Point, speed: int) -> str:
 
 
 def to_timed_mission(schedule: Any, limits: FlightLimits | str = "tello", *, geofence: Geofence | None = None,
-                     takeoff_height_m: float = TELLO_TAKEOFF_HEIGHT_M, timing: TimingModel | None = None) -> TimedMission:
+                     takeoff_height_m: float = TELLO_TAKEOFF_HEIGHT_M,
+                     timing: TimingModel | None = None) -> TimedMission:
     """Translate one drone's schedule into a :class:`TimedMission` (see the module notes).
 
     Parameters
