@@ -4,7 +4,7 @@
 
 Two flights of the thesis's room 3 (Reibán 2021, section IX-C: crossing routes), four
 emulated drones each, at a time scale of 5, seeded: ``thesis-3-drift`` in the thesis's
-command style with the experiments' drift (uavplan.telemetry.experiments.EXPERIMENT_DRIFT,
+command style with the experiments' drift (uavplan.experiments.EXPERIMENT_DRIFT,
 our own model, not measured), ``thesis-3-exact`` in the compact style with drift off.
 Each folder holds state.csv (every state line), meta.json (plan, missions with send
 times, emulator seed and drift), truth.csv (the emulator's true pose), garbled.csv and
@@ -14,7 +14,7 @@ prints their tables.
 
 from pathlib import Path
 
-from uavplan.telemetry.experiments import EXPERIMENT_DRIFT, fly_recorded, plan_room, remove_flight
+from uavplan.experiments import EXPERIMENT_DRIFT, fly_recorded, plan_room, remove_flight
 
 from uavplan.tello.emulator import Drift
 

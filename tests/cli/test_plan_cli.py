@@ -114,7 +114,7 @@ def test_the_plan_file_records_its_strategy(tmp_path, capsys, strategy):
     out_file = tmp_path / "plan.json"
     assert main(["plan", str(ENV / "thesis-2.json"), "--strategy", strategy, "--out", str(out_file)]) == 0
     assert json.loads(out_file.read_text())["strategy"] == strategy
-    assert read_plan(out_file)["version"] == 1
+    assert read_plan(out_file)["version"] == 2
 
 
 @pytest.mark.parametrize(("option", "value"), [

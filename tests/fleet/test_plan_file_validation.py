@@ -212,14 +212,31 @@ def test_ids_in_the_order_must_be_the_plans(base, tmp_path):
 
 
 @pytest.mark.parametrize("strategy", ["prioritized", "cbs"])
-def test_a_timed_plan_is_refused_by_fly(tmp_path, strategy):
-    room = path("environments", "thesis-3.json")
+def test_a_timed_plan_file_carries_its_schedules_and_tick(tmp_path, strategy):
+    """Version 2: the schedules read back equal the planner's, and `fly --dry-run` accepts the plan."""
+    room_file = path("environments", "thesis-3.json")
     f = tmp_path / "timed.json"
-    assert run_cli(["plan", room, "--strategy", strategy, "--time-limit", "5", "--out", f])[0] == 0
-    assert json.loads(f.read_text())["strategy"] == strategy
-    for mode in (["--emulate"], ["--dry-run"], ["--hosts", "1=127.0.0.11,2=127.0.0.12,3=127.0.0.13,4=127.0.0.14"]):
-        line = assert_clean_rejection(["fly", f, *mode], [str(f)])
-        assert "'strategy'" in line and strategy in line and "--strategy sequential" in line
+    assert run_cli(["plan", room_file, "--strategy", strategy, "--time-limit", "5", "--out", f])[0] == 0
+    data = json.loads(f.read_text())
+    assert (data["version"], data["strategy"]) == (2, strategy)
+    room = Room.load(room_file)
+    report = plan_fleet(room.voxel_map, room.drones, "tello", strategy=strategy, time_limit_s=5)
+    plan = FlightPlan.load(f)
+    assert plan.time_aware and plan.tick_s == report.tick_s
+    assert plan.schedules == report.schedules
+    code, out, err = run_cli(["fly", f, "--dry-run"])
+    assert code == 0, err
+    assert "--style and --mode do not apply" in out
+
+
+def test_a_sequential_plan_has_no_schedules(base, tmp_path):
+    data = copy.deepcopy(base)
+    assert data["version"] == 2 and "tick_s" not in data and all("schedule" not in d for d in data["drones"])
+    data["drones"][0]["schedule"] = [{"t_s": 0.0, "point_m": [0.0, 0.0, 0.0], "voxel": [0, 0, 0], "kind": "start"},
+                                     {"t_s": 1.0, "point_m": [0.0, 0.0, 0.0], "voxel": [0, 0, 0], "kind": "hold"}]
+    _refused(_write(tmp_path, data), "drones[0] (drone 1).schedule", "sequential")
+    data["version"] = 1
+    _refused(_write(tmp_path, data), "drones[0] (drone 1).schedule", "version 2")
 
 
 def test_a_version_1_file_without_strategy_reads_as_sequential(base, tmp_path):

@@ -5,6 +5,16 @@
     uavplan fly plan.json --dry-run                       # the missions, nothing sent
     uavplan fly plan.json --emulate [--time-scale 10]     # emulated drones on 127.0.0.11, .12, …
     uavplan fly plan.json --hosts 1=192.168.100.11,2=192.168.100.12 [--style compact]
+    uavplan fly plan.json --emulate --record flights/run-1   # then: uavplan analyze flights/run-1
+
+A sequential plan (the thesis's) is flown each drone at its own pace, in ``--style``. A
+time-aware plan (``uavplan plan --strategy prioritized`` or ``cbs``, a version-2 plan file
+with the schedules) is flown in step with its schedule: each drone's
+:class:`~uavplan.fleet.spacetime.schedule.TimedRoute` becomes a timed mission
+(:func:`uavplan.mission.to_timed_mission`: one command per schedule step, compact, heading
+0) and :func:`uavplan.flight.fly_timed` holds every step at the schedule gate until the
+drones it must follow are done and its box keeps the separation; ``--style`` and ``--mode``
+do not apply. A version-1 file of a time-aware plan has no schedules and is refused.
 
 Drones are matched to hosts **by drone id**, never by position: ``ID=IP[:PORT]`` pairs,
 or plain addresses read with the thesis's convention (Table II: drone ``n`` is
@@ -15,7 +25,9 @@ flown; the others fly.
 It prints a line per drone as its state changes and a summary table (state, commands
 done, time taken, predicted time). Exit codes: 0 every drone landed on its goal pad,
 2 invalid input (the message names the file, field or host), 3 some drones did not fly
-or did not finish, 130 interrupted (every airborne drone was landed first).
+or did not finish (or the schedule gate found a deadlock: every drone landed), 130
+interrupted (every airborne drone was landed first). ``--record DIR`` records the flight
+(:mod:`uavplan.cli.fly_record`).
 """
 
 from __future__ import annotations
@@ -39,7 +51,7 @@ from uavplan.flight.events import Event
 from uavplan.flight.executor import RecoveryPolicy
 from uavplan.flight.fleet import MODES, emulated_fleet, emulator_hosts, fly_fleet
 from uavplan.flight.plan_input import FlightPlan
-from uavplan.mission import STYLES, missions_for
+from uavplan.mission import STYLES, MissionError, missions_for, to_timed_mission
 from uavplan.sdk.envelope import FlightEnvelope
 from uavplan.sdk.timing import DEFAULT_TIMING
 from uavplan.tello.addresses import COMMAND_PORT
@@ -100,11 +112,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                        help="real drones: ID=IP[:PORT] pairs, or plain IPs whose last number minus 10 is the "
                             "drone id (192.168.100.11 is drone 1, thesis Table II)")
     parser.add_argument("--style", choices=STYLES, default="thesis",
-                        help="thesis: turn and go forward (Table III); compact: keep the heading, no turns")
+                        help="thesis: turn and go forward (Table III); compact: keep the heading, no turns "
+                             "(sequential plans only: a time-aware plan is flown one command per schedule step)")
     parser.add_argument("--dry-run", action="store_true", help="print the missions (and the hosts); send nothing")
     parser.add_argument("--json", action="store_true", help="with --dry-run: the missions as JSON")
     parser.add_argument("--mode", choices=MODES, default="parallel",
-                        help="parallel: each drone at its own pace (the thesis); barrier: step by step together")
+                        help="parallel: each drone at its own pace (the thesis); barrier: step by step together "
+                             "(sequential plans only: a time-aware plan is kept in step with its schedule)")
     parser.add_argument("--abort-all", action="store_true", help="land every drone as soon as one fails")
     parser.add_argument("--drones", metavar="ID,…", help="fly only these drones of the plan")
     parser.add_argument("--room", metavar="ROOM.json",
@@ -115,10 +129,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default: a Tello's 0.8 m)")
     lo, hi = HEADING_RANGE_DEG
     parser.add_argument("--heading", type=number_in(lo, hi), default=0.0, metavar="DEG",
-                        help=f"the drones' heading on their pads [degrees clockwise, 0 = facing +x], {lo:g} to {hi:g}")
+                        help=f"the drones' heading on their pads [degrees clockwise, 0 = facing +x], {lo:g} to {hi:g} "
+                             "(a time-aware plan is flown facing +x: 0 only)")
     parser.add_argument("--events", metavar="DIR",
                         help="write each drone's event log to DIR/drone-<id>.jsonl (DIR is made when the flight "
                              "starts; it must not be a file)")
+    parser.add_argument("--record", metavar="DIR",
+                        help="record the flight into DIR (state.csv, meta.json with the plan and the missions, "
+                             "flight.xlsx, flight.parquet; truth.csv on the emulator) for `uavplan analyze DIR`; "
+                             "DIR must not hold a recorded flight")
     parser.add_argument("--quiet", action="store_true", help="no live lines, only the summary")
     emu = parser.add_argument_group("emulator (with --emulate)")
     lo, hi = TIME_SCALE_RANGE
@@ -246,15 +265,34 @@ def _printer(missions: dict) -> Callable[[Event], None]:
     return show
 
 
+def _timed_missions(plan: FlightPlan, chosen: list, takeoff: float, timing: Any, problems: dict) -> dict:
+    """drone id -> TimedMission of the chosen drones of a time-aware plan (the untranslatable into ``problems``)."""
+    out = {}
+    for k in chosen:
+        if k not in plan.schedules:
+            continue
+        try:
+            out[k] = to_timed_mission(plan.schedules[k], plan.limits, geofence=plan.geofence,
+                                      takeoff_height_m=takeoff, timing=timing)
+        except MissionError as exc:
+            problems[k] = str(exc)
+    return out
+
+
 def run(args: argparse.Namespace, client_factory: Callable | None = None) -> int:
     """Run ``uavplan fly``; ``client_factory(hosts)`` (a context manager yielding ``(None, clients)``)
     replaces the real-drone clients in tests."""
+    record = getattr(args, "record", None)
     try:
         plan = FlightPlan.load(args.plan, room_file=args.room)
-        if plan.strategy != "sequential":
+        if plan.time_aware and plan.plans and not plan.schedules:
             raise InvalidInputError(
-                f"file {args.plan}: field 'strategy': a {plan.strategy} plan keeps its drones apart only on its "
-                "schedule, which `uavplan fly` cannot fly yet; plan with --strategy sequential")
+                f"file {args.plan}: field 'version': a {plan.strategy} plan keeps its drones apart only on its "
+                "schedules, which this version-1 file does not carry; plan again with `uavplan plan --strategy "
+                f"{plan.strategy} --out` (version 2)")
+        if plan.time_aware and args.heading != 0:
+            raise InvalidInputError(f"--heading: a time-aware plan is flown facing +x (heading 0), not "
+                                    f"{args.heading:g} degrees")
         chosen = _selected(plan, args.drones)
         envelope = FlightEnvelope()
         takeoff = args.takeoff_height if args.takeoff_height is not None else envelope.takeoff_height / 100.0
@@ -264,12 +302,21 @@ def run(args: argparse.Namespace, client_factory: Callable | None = None) -> int
                                     f"({ceiling:g} m above the floor)")
         if args.events and not args.dry_run:
             check_events_dir(args.events)
+        if record and not args.dry_run:
+            from uavplan.cli.fly_record import check_record_dir
+
+            check_record_dir(record)
         timing = DEFAULT_TIMING.at_time_scale(args.time_scale) if args.emulate else DEFAULT_TIMING
         problems = {k: f"no route: {plan.drones[k].reason}: {plan.drones[k].message}"
                     for k in chosen if not plan.drones[k].ok}
         untranslatable: dict = {}
-        missions = missions_for(plan, args.style, geofence=plan.geofence, takeoff_height_m=takeoff,
-                                heading_deg=args.heading, timing=timing, drones=chosen, problems=untranslatable)
+        timed: dict | None = None
+        if plan.time_aware:
+            timed = _timed_missions(plan, chosen, takeoff, timing, untranslatable)
+            missions = {k: tm.mission for k, tm in timed.items()}
+        else:
+            missions = missions_for(plan, args.style, geofence=plan.geofence, takeoff_height_m=takeoff,
+                                    heading_deg=args.heading, timing=timing, drones=chosen, problems=untranslatable)
         problems.update({k: f"cannot be flown: {text}" for k, text in untranslatable.items()})
         problems = {k: problems[k] for k in chosen if k in problems}
         hosts = parse_hosts(args.hosts, list(missions)) if args.hosts else None
@@ -281,7 +328,7 @@ def run(args: argparse.Namespace, client_factory: Callable | None = None) -> int
         print(f"uavplan fly: error: {exc}", file=sys.stderr)
         return EXIT_INVALID
     if args.dry_run:
-        _print_dry_run(plan, missions, problems, hosts, args.json)
+        _print_dry_run(plan, missions, problems, hosts, args.json, timed)
         return EXIT_SOME_FAILED if problems else EXIT_OK
     for k, text in problems.items():
         print(f"drone {k}: not flown, {text}")
@@ -290,31 +337,73 @@ def run(args: argparse.Namespace, client_factory: Callable | None = None) -> int
         return EXIT_SOME_FAILED
     for note in dict.fromkeys(n for m in missions.values() for n in m.notes):
         print(f"note: {note}")
+    emulator_meta = None
     if args.emulate:
         drift, faults = _as_option(args.drift, drift_option), _as_option(args.faults, faults_option)
         fleet = emulated_fleet(missions, time_scale=args.time_scale, seed=args.seed, drift=drift, faults=faults)
+        emulator_meta = {"seed": args.seed, "time_scale": args.time_scale, "drift": dataclasses.asdict(drift),
+                         "faults": dataclasses.asdict(faults)}
     else:
         fleet = (client_factory or real_drones)(hosts)
     where = "emulator" if args.emulate else "drones"
-    print(f"flying {len(missions)} drone(s) on the {where} ({args.style} style, {args.mode}); Ctrl-C lands them all")
+    how = (f"{plan.strategy} plan in step with its schedule" if timed is not None
+           else f"{args.style} style, {args.mode}")
+    print(f"flying {len(missions)} drone(s) on the {where} ({how}); Ctrl-C lands them all")
+    deadlock = None
     try:
-        with fleet as (_, clients):
-            result = fly_fleet(missions, clients, mode=args.mode, abort_all=args.abort_all, policy=RecoveryPolicy(),
-                               log_dir=args.events, on_event=None if args.quiet else _printer(missions),
-                               reraise=False)
+        with fleet as (emulator, clients):
+            rec = _recorder(record, plan, missions, clients, emulator, args, emulator_meta)
+            result = None
+            try:
+                on_event = None if args.quiet else _printer(missions)
+                if timed is not None:
+                    from uavplan.flight import fly_timed, separation_of
+
+                    timed_result = fly_timed(timed, clients, separation=separation_of(plan.limits),
+                                             policy=RecoveryPolicy(), abort_all=args.abort_all, log_dir=args.events,
+                                             on_event=on_event, reraise=False)
+                    result, deadlock = timed_result.fleet, timed_result.deadlock
+                else:
+                    result = fly_fleet(missions, clients, mode=args.mode, abort_all=args.abort_all,
+                                       policy=RecoveryPolicy(), log_dir=args.events, on_event=on_event, reraise=False)
+            finally:
+                if rec is not None:
+                    from uavplan.cli.fly_record import finish_recorder
+
+                    written = finish_recorder(rec, missions, clients, emulator, result,
+                                              "compact" if timed is not None else args.style)
     except InvalidInputError as exc:  # an address refused, a port in use: nothing was flown
         print(f"uavplan fly: error: {exc}", file=sys.stderr)
         return EXIT_INVALID
     print(result.table())
     if args.events:
         print(f"event logs in {args.events}/drone-<id>.jsonl")
+    if rec is not None:
+        print(f"flight recorded in {record} ({', '.join(p.name for p in written.values())}, meta.json); "
+              f"analyse it with `uavplan analyze {record}`")
     if result.interrupted:
         print("interrupted: every airborne drone was landed")
         return EXIT_INTERRUPTED
+    if deadlock is not None:
+        print(f"uavplan fly: the schedule gate stopped the flight: {deadlock}; every drone was landed",
+              file=sys.stderr)
+        return EXIT_SOME_FAILED
     if result.error is not None:
         print(f"uavplan fly: error during the flight: {type(result.error).__name__}: {result.error}", file=sys.stderr)
         return EXIT_SOME_FAILED
     return EXIT_OK if result.all_landed and not problems else EXIT_SOME_FAILED
+
+
+def _recorder(record: str | None, plan: FlightPlan, missions: dict, clients: dict, emulator: Any,
+              args: argparse.Namespace, emulator_meta: dict | None) -> Any:
+    """The flight recorder of ``--record`` (None without it)."""
+    if not record:
+        return None
+    from uavplan.cli.fly_record import start_recorder
+    from uavplan.fleet.plan_file import read_plan
+
+    return start_recorder(Path(record), missions, clients, emulator, plan=read_plan(args.plan),
+                          label=Path(args.plan).stem, time_scale=args.time_scale, emulator_meta=emulator_meta)
 
 
 def _as_option(value: Any, parse: Callable[[str], Any]) -> Any:
@@ -322,17 +411,36 @@ def _as_option(value: Any, parse: Callable[[str], Any]) -> Any:
     return parse(value) if isinstance(value, str) else value
 
 
-def _print_dry_run(plan: FlightPlan, missions: dict, problems: dict, hosts: dict | None, as_json: bool) -> None:
+def _print_dry_run(plan: FlightPlan, missions: dict, problems: dict, hosts: dict | None, as_json: bool,
+                   timed: dict | None = None) -> None:
+    note = (f"a {plan.strategy} plan: flown in step with its schedule (one command per schedule step, compact, "
+            "heading 0); --style and --mode do not apply") if timed is not None else None
     if as_json:
-        out = {"plan": plan.source, "missions": [m.to_dict() | {"host": _host(hosts, k)} for k, m in missions.items()],
+        out = {"plan": plan.source, "strategy": plan.strategy, "timed": timed is not None,
+               "missions": [m.to_dict() | {"host": _host(hosts, k)} | _steps(timed, k) for k, m in missions.items()],
                "not_flown": [{"drone_id": k, "reason": v} for k, v in problems.items()]}
+        if note:
+            out["note"] = note
         print(json.dumps(out, indent=1, default=str))
         return
     print(f"plan {plan.source}: room {plan.room_name or '(unnamed)'}, limits {plan.limits.name!r}; nothing is sent")
+    if note:
+        print(note)
     for k, m in missions.items():
         print(f"host {_host(hosts, k)}: " + m.describe())
+        for s in _steps(timed, k).get("schedule_steps", ()):
+            print(f"  schedule step {s['index']} {s['kind']:<7} commands {s['first']}-{s['last']}, "
+                  f"planned {s['start_s']:g}-{s['end_s']:g} s")
     for k, text in problems.items():
         print(f"drone {k}: not flown, {text}")
+
+
+def _steps(timed: dict | None, k: Any) -> dict:
+    """The schedule steps of drone ``k``'s timed mission, for the dry run (empty for a sequential plan)."""
+    if timed is None or k not in timed:
+        return {}
+    return {"schedule_steps": [{"index": s.index, "kind": s.kind, "first": s.first, "last": s.last,
+                                "start_s": round(s.start_s, 6), "end_s": round(s.end_s, 6)} for s in timed[k].steps]}
 
 
 def _host(hosts: dict | None, k: Any) -> str:

@@ -44,7 +44,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"seed of the random orders (with --try-orders), 0 to {MAX_SEED} (default 0)")
     parser.add_argument("--engine", choices=ENGINES, default="kernel", help="compiled kernel or reference A*")
     parser.add_argument("--out", metavar="plan.json",
-                        help="write the plan file (format uavplan.plan, version 1, with the strategy)")
+                        help="write the plan file (format uavplan.plan, version 2: the strategy and, for "
+                             "prioritized or cbs, every drone's schedule)")
     parser.add_argument("--json", action="store_true", help="print the plan as JSON instead of the table")
 
 

@@ -1,9 +1,10 @@
 """The plan file: a :class:`PlanReport` as versioned JSON, written by ``uavplan plan --out``.
 
-``uavplan fly`` reads it. Format ``"uavplan.plan"``, version 1::
+``uavplan fly`` reads it. Format ``"uavplan.plan"``, version 2 (version 1, the same without
+``tick_s`` and the schedules, is still read)::
 
     {
-      "format": "uavplan.plan", "version": 1,
+      "format": "uavplan.plan", "version": 2,
       "created_by": "uavplan 0.1.0",
       "room": {"name": "thesis-environment-1", "file": "data/environments/thesis-1.json",
                "sha256": "<of the room file, or null>", "voxel_size_m": 0.5,
@@ -28,7 +29,14 @@
 ``strategy`` is the planner's (``"sequential"``, ``"prioritized"`` or ``"cbs"``); a file
 without it (written before the field existed) reads as ``"sequential"``. Only a sequential
 plan keeps its separation in space alone: the routes of the timed strategies are apart
-only when flown on their schedules.
+only when flown on their schedules, so a version-2 file of a time-aware plan stores them:
+``"tick_s"`` (seconds per tick of the step-timing model) and, in every planned drone,
+``"schedule"``, its :class:`~uavplan.fleet.spacetime.schedule.TimedRoute` as a list of
+``{"t_s": 0.0, "point_m": [x, y, z], "voxel": [i, j, k], "kind": "start"}`` (kinds
+``start``, ``hold``, ``move``, ``takeoff``, ``land``): times from 0 and never decreasing,
+each point its voxel's centre (on the floor for ``k = 0``), the voxels visited the drone's
+``route_voxels``. A sequential plan has no schedules. A version-1 file of a time-aware plan
+has no schedules either: it can be read, but not flown.
 
 Units: metres, seconds; voxels ``(i, j, k)`` with ``k = 0`` touching the floor;
 waypoints in the room's frame (``origin_m`` is the room's lower corner on the floor),
@@ -45,11 +53,14 @@ from pathlib import Path
 
 from uavplan import __version__
 from uavplan.errors import MapFormatError
+from uavplan.fleet.plan_schema import TIMED_STRATEGIES
 from uavplan.fleet.report import PlanReport
 from uavplan.world.rooms import compact_json
 
 FORMAT = "uavplan.plan"
-VERSION = 1
+VERSION = 2
+#: the versions :func:`read_plan` reads
+READ_VERSIONS = (1, 2)
 PLANNED_FIELDS = ("route_voxels", "waypoints_m", "length_m", "climb_m", "cruise_m", "descent_m",
                   "node_count_length_m", "moves", "predicted_time_s")
 
@@ -57,6 +68,9 @@ PLANNED_FIELDS = ("route_voxels", "waypoints_m", "length_m", "climb_m", "cruise_
 def plan_to_dict(report: PlanReport, room_file: str | Path | None = None) -> dict:
     """The plan-file dict of a report (see the module docstring)."""
     voxel_map = report.voxel_map
+    strategy = str(getattr(report, "strategy", "sequential") or "sequential")
+    timed = strategy in TIMED_STRATEGIES
+    schedules = dict(getattr(report, "schedules", None) or {})
     sha = None
     if room_file is not None and Path(room_file).is_file():
         sha = hashlib.sha256(Path(room_file).read_bytes()).hexdigest()
@@ -68,6 +82,8 @@ def plan_to_dict(report: PlanReport, room_file: str | Path | None = None) -> dic
                       "length_m": r.length_m, "climb_m": r.climb_m, "cruise_m": r.cruise_m,
                       "descent_m": r.descent_m, "node_count_length_m": r.node_count_length_m, "moves": r.moves,
                       "predicted_time_s": r.predicted_time_s})
+            if timed and k in schedules:
+                d["schedule"] = schedule_to_list(schedules[k])
         else:
             d.update({"reason": str(r.reason), "message": r.message,
                       "cell": list(r.cell) if r.cell is not None else None, "blocking": list(r.blocking)})
@@ -79,14 +95,18 @@ def plan_to_dict(report: PlanReport, room_file: str | Path | None = None) -> dic
                       "length_m": c.length_m, "baseline_length_m": c.baseline_length_m, "time_s": c.time_s,
                       "baseline_time_s": c.baseline_time_s, "shorter_percent": round(c.shorter_percent, 3),
                       "faster_percent": round(c.faster_percent, 3)}
-    return {
+    out = {
         "format": FORMAT, "version": VERSION, "created_by": f"uavplan {__version__}",
         "room": {"name": report.room_name, "file": str(room_file) if room_file is not None else None, "sha256": sha,
                  "voxel_size_m": voxel_map.voxel_size, "shape": list(voxel_map.shape),
                  "origin_m": list(voxel_map.origin)},
         "limits": report.limits.to_dict(),
         "connectivity": report.limits.connectivity,
-        "strategy": str(getattr(report, "strategy", "sequential") or "sequential"),
+        "strategy": strategy,
+    }
+    if timed:
+        out["tick_s"] = report.tick_s
+    return out | {
         "order": list(report.order),
         "drones": drones,
         "summary": {"drones": len(report), "planned": len(report.plans), "failed": len(report.failures),
@@ -94,6 +114,27 @@ def plan_to_dict(report: PlanReport, room_file: str | Path | None = None) -> dic
                     "orders_tried": report.orders_tried},
         "comparison": comparison,
     }
+
+
+def schedule_to_list(schedule) -> list[dict]:
+    """A :class:`~uavplan.fleet.spacetime.schedule.TimedRoute`'s waypoints as plan-file entries."""
+    return [{"t_s": w.t_s, "point_m": list(w.point_m), "voxel": list(w.voxel), "kind": w.kind}
+            for w in schedule.waypoints]
+
+
+def schedule_from_list(drone_id, entries: list):
+    """The :class:`~uavplan.fleet.spacetime.schedule.TimedRoute` of a checked plan-file ``schedule``."""
+    from uavplan.fleet.spacetime.schedule import TimedRoute, TimedWaypoint
+
+    return TimedRoute(drone_id, tuple(TimedWaypoint(float(w["t_s"]), tuple(float(c) for c in w["point_m"]),
+                                                    tuple(int(c) for c in w["voxel"]), str(w["kind"]))
+                                      for w in entries))
+
+
+def plan_schedules(data: dict) -> dict:
+    """drone id -> TimedRoute of every planned drone of a :func:`read_plan` dict that has a schedule."""
+    return {d["id"]: schedule_from_list(d["id"], d["schedule"]) for d in data["drones"]
+            if d["status"] == "planned" and "schedule" in d}
 
 
 def write_plan(report: PlanReport, path: str | Path, room_file: str | Path | None = None) -> None:
@@ -118,8 +159,9 @@ def read_plan(path: str | Path) -> dict:
 
     Checked: the JSON Schema :data:`uavplan.fleet.plan_schema.PLAN_SCHEMA` (types, required
     fields, finite numbers in range), the flight limits, drone ids unique as text
-    (``1`` and ``"1"`` are one drone), the planning order, and for every planned drone its
-    route against the room's box and the plan's connectivity (see :func:`check_drone_entry`).
+    (``1`` and ``"1"`` are one drone), the planning order, for every planned drone its
+    route against the room's box and the plan's connectivity (see :func:`check_drone_entry`),
+    and the schedules of a version-2 time-aware plan (see :func:`check_schedule_entry`).
     Returns the dict as written (lists, not tuples), with ``"strategy"`` filled in.
     """
     from uavplan.fleet.plan_schema import PLAN_SCHEMA
@@ -127,9 +169,9 @@ def read_plan(path: str | Path) -> dict:
 
     source = str(path)
     data = read_json_file(path, "plan file")
-    if isinstance(data, dict) and data.get("format") == FORMAT and data.get("version") not in (VERSION, None):
-        raise MapFormatError(f"version {data.get('version')!r} is not supported (this uavplan reads version "
-                             f"{VERSION})", source, "version")
+    if isinstance(data, dict) and data.get("format") == FORMAT and data.get("version") not in (*READ_VERSIONS, None):
+        raise MapFormatError(f"version {data.get('version')!r} is not supported (this uavplan reads versions "
+                             f"{', '.join(map(str, READ_VERSIONS))})", source, "version")
     try:
         check_schema(data, PLAN_SCHEMA, None)
     except MapFormatError as exc:
@@ -158,7 +200,85 @@ def read_plan(path: str | Path) -> dict:
     for n, d in enumerate(data["drones"]):
         if d["status"] == "planned":
             check_drone_entry(d, room, limits, source, f"drones[{n}]")
+    _check_schedules(data, source)
     return data
+
+
+def _check_schedules(data: dict, source: str) -> None:
+    """Which files carry schedules (version 2, time-aware), and each schedule against its drone's route."""
+    timed = data["strategy"] in TIMED_STRATEGIES
+    for n, d in enumerate(data["drones"]):
+        label = f"drones[{n}] (drone {d['id']!r})"
+        if "schedule" not in d:
+            if timed and data["version"] >= 2 and d["status"] == "planned":
+                raise MapFormatError(f"a {data['strategy']} plan needs every planned drone's schedule; this one has "
+                                     "none", source, f"{label}.schedule")
+            continue
+        if data["version"] < 2:
+            raise MapFormatError("schedules are stored from version 2 of the plan file on", source,
+                                 f"{label}.schedule")
+        if not timed:
+            raise MapFormatError(f"a {data['strategy']} plan has no schedules (its routes are flown at once)",
+                                 source, f"{label}.schedule")
+        if d["status"] != "planned":
+            raise MapFormatError("a drone without a route has no schedule", source, f"{label}.schedule")
+        check_schedule_entry(d, data["room"], source, label)
+    if "tick_s" in data:
+        if data["version"] < 2:
+            raise MapFormatError("tick_s is stored from version 2 of the plan file on", source, "tick_s")
+        if not timed:
+            raise MapFormatError(f"a {data['strategy']} plan has no schedules, so no tick", source, "tick_s")
+    elif timed and data["version"] >= 2:
+        raise MapFormatError(f"a {data['strategy']} plan needs the tick of its schedules", source, "tick_s")
+
+
+def check_schedule_entry(d: dict, room: dict, source: str, label: str) -> None:
+    """Check one planned drone's ``schedule`` (schema-valid, its route already checked).
+
+    The first waypoint at 0 s of kind ``start``, no other of that kind; times never
+    decreasing; each point its voxel's centre (on the floor for ``k = 0``); a ``hold``
+    stays in its voxel, any other step leaves it; ``takeoff`` and ``land`` go straight up
+    or down a pad column; the voxels visited (:attr:`TimedRoute.voxels`) are the route's.
+    """
+    frame = _Frame(room)
+    floor = frame.origin[2]
+    entries = d["schedule"]
+    field = f"{label}.schedule"
+    for n, w in enumerate(entries):
+        where = f"{field}[{n}]"
+        if (w["kind"] == "start") != (n == 0):
+            raise MapFormatError("only the first waypoint is of kind 'start'" if n else
+                                 f"the first waypoint is of kind 'start', not {w['kind']!r}", source, f"{where}.kind")
+        if n == 0 and w["t_s"] != 0:
+            raise MapFormatError(f"the schedule starts at 0 s, not at {w['t_s']!r} s", source, f"{where}.t_s")
+        if n and w["t_s"] < entries[n - 1]["t_s"]:
+            raise MapFormatError(f"{w['t_s']!r} s is earlier than the waypoint before ({entries[n - 1]['t_s']!r} s): "
+                                 "the times must never decrease", source, f"{where}.t_s")
+        voxel = w["voxel"]
+        if not all(0 <= c < s for c, s in zip(voxel, frame.shape)):
+            raise MapFormatError(f"voxel {voxel} is outside the room of shape {list(frame.shape)}", source,
+                                 f"{where}.voxel")
+        expected = [float(c) for c in frame.centers([voxel])[0]]
+        if voxel[2] == 0:
+            expected[2] = floor
+        if any(abs(a - b) > TOLERANCE_M for a, b in zip(w["point_m"], expected)):
+            raise MapFormatError(f"{w['point_m']} is not the point of voxel {voxel} ({expected})", source,
+                                 f"{where}.point_m")
+        if n:
+            before = entries[n - 1]["voxel"]
+            if (w["kind"] == "hold") != (voxel == before):
+                raise MapFormatError("a hold stays in its voxel and every other step leaves it "
+                                     f"({before} -> {voxel} is of kind {w['kind']!r})", source, f"{where}.kind")
+            if w["kind"] in ("takeoff", "land") and (voxel[:2] != before[:2] or (w["kind"] == "takeoff")
+                                                     != (voxel[2] > before[2])):
+                raise MapFormatError(f"a {w['kind']} goes straight {'up' if w['kind'] == 'takeoff' else 'down'} its "
+                                     f"pad column, not {before} -> {voxel}", source, f"{where}.kind")
+    visited = [list(v) for v in schedule_from_list(d["id"], entries).voxels]
+    if visited != [list(v) for v in d["route_voxels"]]:
+        at = next((n for n, (a, b) in enumerate(zip(visited, d["route_voxels"])) if a != list(b)),
+                  min(len(visited), len(d["route_voxels"])))
+        raise MapFormatError(f"the voxels the schedule visits are not the drone's route_voxels (they differ from "
+                             f"voxel {at} on: {len(visited)} voxels against {len(d['route_voxels'])})", source, field)
 
 
 def _with_drone(data: object, field: str | None) -> str | None:

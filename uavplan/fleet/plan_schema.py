@@ -1,12 +1,16 @@
-"""JSON Schema (draft 2020-12) of the plan file, format ``"uavplan.plan"`` version 1.
+"""JSON Schema (draft 2020-12) of the plan file, format ``"uavplan.plan"`` versions 1 and 2.
 
 The schema fixes the types, the required fields and the ranges of every number (all
 finite: JSON has no NaN, and :func:`uavplan.validation.read_json_file` refuses the
 literals); :func:`uavplan.fleet.plan_file.read_plan` adds the checks a schema cannot
-express (routes continuous, waypoints the route's, ids unique, pads on the route).
+express (routes continuous, waypoints the route's, ids unique, pads on the route, a
+schedule's times in order and its voxels the route's). Version 2 adds ``tick_s`` and,
+for each planned drone of a time-aware plan, its ``schedule``.
 
 >>> PLAN_SCHEMA["properties"]["version"]
-{'const': 1}
+{'enum': [1, 2]}
+>>> sorted(SCHEDULE_WAYPOINT_SCHEMA["required"])
+['kind', 'point_m', 't_s', 'voxel']
 """
 
 from __future__ import annotations
@@ -18,6 +22,10 @@ from uavplan.fleet.report import Reason
 
 #: strategies of ``uavplan plan``; a version-1 file without the field is ``"sequential"``
 STRATEGIES = ("sequential", "prioritized", "cbs")
+#: the strategies whose routes are apart only on their schedules (version 2 stores them)
+TIMED_STRATEGIES = ("prioritized", "cbs")
+#: how a schedule reaches each waypoint (:class:`uavplan.fleet.spacetime.schedule.TimedWaypoint`)
+WAYPOINT_KINDS = ("start", "hold", "move", "takeoff", "land")
 #: the largest coordinate of a waypoint or origin accepted [m], and the largest voxel index
 MAX_METRES = 1.0e5
 MAX_INDEX = 100_000
@@ -53,6 +61,14 @@ def _limits_schema() -> dict:
             "required": ["name", "takeoff_height_m", "min_height_m", "max_height_m", "connectivity"]}
 
 
+#: one waypoint of a drone's schedule: when [s], where [m], which voxel, how it got there
+SCHEDULE_WAYPOINT_SCHEMA: dict = {
+    "type": "object",
+    "required": ["t_s", "point_m", "voxel", "kind"],
+    "properties": {"t_s": _quantity, "point_m": _point, "voxel": _voxel, "kind": {"enum": list(WAYPOINT_KINDS)}},
+    "additionalProperties": False,
+}
+
 _PLANNED = ("route_voxels", "waypoints_m", "length_m", "climb_m", "cruise_m", "descent_m",
             "node_count_length_m", "moves", "predicted_time_s")
 
@@ -73,6 +89,7 @@ DRONE_SCHEMA: dict = {
         "message": {"type": "string", "maxLength": 10_000},
         "cell": {"anyOf": [{"type": "null"}, _cell, _voxel]},
         "blocking": {"type": "array", "items": _drone_id, "maxItems": 100_000},
+        "schedule": {"type": "array", "items": SCHEDULE_WAYPOINT_SCHEMA, "minItems": 2, "maxItems": 1_000_000},
     },
     "additionalProperties": False,
     "allOf": [
@@ -85,12 +102,12 @@ DRONE_SCHEMA: dict = {
 
 PLAN_SCHEMA: dict = {
     "$schema": "https://json-schema.org/draft/2020-12/schema",
-    "title": "uavplan plan file, version 1",
+    "title": "uavplan plan file, versions 1 and 2",
     "type": "object",
     "required": ["format", "version", "room", "limits", "drones", "order"],
     "properties": {
         "format": {"const": "uavplan.plan"},
-        "version": {"const": 1},
+        "version": {"enum": [1, 2]},
         "created_by": {"type": "string", "maxLength": 200},
         "strategy": {"enum": list(STRATEGIES)},
         "room": {
@@ -109,6 +126,7 @@ PLAN_SCHEMA: dict = {
         },
         "limits": _limits_schema(),
         "connectivity": {"enum": list(CONNECTIVITIES)},
+        "tick_s": {"anyOf": [{"type": "null"}, {"type": "number", "exclusiveMinimum": 0, "maximum": MAX_QUANTITY}]},
         "order": {"type": "array", "items": _drone_id, "maxItems": 100_000},
         "drones": {"type": "array", "items": DRONE_SCHEMA, "maxItems": 100_000},
         "summary": {"type": ["object", "null"],

@@ -54,6 +54,15 @@ A reply that may belong to an earlier command does not count as a motion's succe
 flight) is judged like a timeout, by the state: ``done`` continues, ``moving`` and a
 pending ``unknown`` hold, anything else lands; it is never re-sent.
 
+Stopped from outside (:meth:`DroneExecutor.stop_from_outside`, the fleet's ``stop`` event):
+a motion in flight (a move, turn or ``go``; not a take-off or a landing) is ended at once
+with the SDK's ``stop`` (the drone hovers where it is), then the drone lands through the
+abort path and ends ``aborted``. The step it had reached is in the result
+(:attr:`DroneResult.reached_step`, :attr:`DroneResult.reached_command`,
+:attr:`DroneResult.stopped`). A motion ended by ``stop`` (its reply ``forced stop``, or any
+reply once a ``stop`` went to its drone while it flew, also from the notebook's Hold button)
+is never counted as done nor sent again: the drone lands, ``aborted``.
+
 Refusals that say the command itself is wrong (``out of range``, ``unknown command``) are
 never re-issued: land. ``error Motor stop`` means it is on the floor: failed, nothing to
 land. ``error Auto land``: it is landing by itself: wait for the floor. Commands that move
@@ -249,6 +258,13 @@ class DroneResult:
     on_floor : bool or None
         Whether the state confirmed it on the floor at the end (``None``: not known).
     transitions : tuple of (t, source, trigger, target)
+    stopped : bool
+        Stopped from outside (the fleet's ``stop`` event, or a ``stop`` that ended a motion)
+        before its mission ended; the drone then lands and ends ``aborted``.
+    reached_step : int or None
+        When stopped: the index of the step it was carrying out, or waiting to start.
+    reached_command : str or None
+        … and that step's command.
     """
 
     drone_id: Any
@@ -263,6 +279,9 @@ class DroneResult:
     recovered: tuple[int, ...] = ()
     on_floor: bool | None = None
     transitions: tuple = ()
+    stopped: bool = False
+    reached_step: int | None = None
+    reached_command: str | None = None
 
     @property
     def ok(self) -> bool:
@@ -311,6 +330,11 @@ class DroneExecutor:
         self.last_reply: float | None = None
         self.on_floor: bool | None = None
         self.error: BaseException | None = None
+        #: the step being carried out, or waiting to start
+        self.step: MissionStep | None = None
+        #: (index, command) of the step reached when stopped from outside
+        self.stopped_at: tuple[int, str] | None = None
+        self._stop_sent = False  # a `stop` went to the drone during the current send
         self._unsubscribe = tello.subscribe(self._on_client_event) if hasattr(tello, "subscribe") else None
 
     # ------------------------------------------------------------ the machine
@@ -326,6 +350,28 @@ class DroneExecutor:
         if isinstance(event, DroppedReply):  # from the client's thread: never let a listener raise there
             self.log.emit("dropped", None, notify=False, reply=event.text, reason=event.reason,
                           late_for=event.late_for, in_flight=event.in_flight)
+        elif isinstance(event, CommandOutcome) and event.command == "stop":
+            self._stop_sent = True  # whoever sent it: the motion in flight (if any) is ended by it
+
+    def stop_from_outside(self) -> None:
+        """Stop this drone from another thread: remember the step reached and end a motion in flight.
+
+        A move, turn or ``go`` in flight is ended with ``stop`` (the drone hovers); the
+        caller then sets the abort event, and the drone lands by the abort path. Nothing
+        is done once the machine is in a final state.
+        """
+        if self.state.final or self.stopped_at is not None:
+            return
+        step = self.step if self.step is not None else (self.mission.steps[0] if self.mission.steps else None)
+        if step is not None:
+            self.stopped_at = (step.index, step.command)
+        if (self.state is S.EXECUTING and step is not None and step.is_motion
+                and step.name not in ("takeoff", "land") and hasattr(self.tello, "stop")):
+            self._stop_sent = True
+            try:
+                self.tello.stop()
+            except Exception as exc:  # a closed or broken client: the abort path still lands what it can
+                self.log.emit("anomaly", step.index, notify=False, message=f"stop failed: {type(exc).__name__}: {exc}")
 
     def _check_abort(self) -> None:
         if self.abort.is_set():
@@ -335,6 +381,7 @@ class DroneExecutor:
     def _send(self, step: MissionStep) -> CommandOutcome:
         self.log.emit("sent", step.index, command=step.command, expected_s=round(step.expected_s, 3))
         timeout = self.policy.window_s(step) if step.is_motion else None
+        self._stop_sent = False
         outcome = self.tello.send(step.command, timeout=timeout)
         if self.first_sent is None:
             self.first_sent = outcome.sent_at
@@ -390,6 +437,9 @@ class DroneExecutor:
             if self.state is not S.EXECUTING:  # (a re-issue or re-send comes here in `executing` already)
                 self._go(SEND, step.index, command=step.command)
             outcome = self._send(step)
+            if step.is_motion and step.name not in ("takeoff", "land") and (
+                    self._stop_sent or (outcome.reply is not None and outcome.reply.kind is ReplyKind.FORCED_STOP)):
+                return self._ended_by_stop(step, outcome)
             unconfirmed = outcome.ok and step.is_motion and bool(getattr(outcome, "unconfirmed", False))
             if outcome.ok and not unconfirmed:
                 self._go(OK_FLYING if (self.tello.airborne or step.is_motion) else OK_GROUND, step.index)
@@ -416,6 +466,21 @@ class DroneExecutor:
                 self.reissued.append(step.index)
                 continue
             return False
+
+    def _ended_by_stop(self, step: MissionStep, outcome: CommandOutcome) -> bool:
+        """A ``stop`` ended the motion ``step``: it is neither done nor sent again; land (``aborted``)."""
+        self._go(FAILED_REPLY, step.index, reply=None if outcome.reply is None else outcome.reply.text)
+        if self.stopped_at is None:
+            self.stopped_at = (step.index, step.command)
+        self._policy(step, "land", f"a `stop` ended {step.command!r} where the drone was: the step is not done "
+                                   "and is never sent again")
+        self._go(ABORT, step.index)
+        self._land(step, ON_FLOOR_ABORTED, reason=self._stopped_reason())
+        return False
+
+    def _stopped_reason(self) -> str:
+        k, command = self.stopped_at
+        return f"stopped from outside at step {k} ({command!r})"
 
     def _wait_first_state(self, step: MissionStep) -> None:
         receiver = getattr(self.tello, "receiver", None)
@@ -581,6 +646,7 @@ class DroneExecutor:
         steps = self.mission.steps
         try:
             for k, step in enumerate(steps):
+                self.step = step
                 self._check_abort()
                 if self.before_step is not None and not self.before_step(k):
                     self._check_abort()
@@ -605,6 +671,8 @@ class DroneExecutor:
     def _abort(self, reason: str) -> None:
         if self.state.final:
             return
+        if self.stopped_at is not None and self.error is None:
+            reason = self._stopped_reason()
         self.reason = self.reason or reason
         quiet = self.error is not None
         if quiet:  # the listeners may be what failed: log the landing without calling them
@@ -629,9 +697,13 @@ class DroneExecutor:
         taken = None
         if self.first_sent is not None and self.last_reply is not None:
             taken = round((self.last_reply - self.first_sent) * self.time_scale, 4)
+        stopped = self.stopped_at is not None and self.state is S.ABORTED
+        reason = self._stopped_reason() if stopped else self.reason
+        k, command = self.stopped_at if stopped else (None, None)
         return DroneResult(self.mission.drone_id, getattr(self.tello, "host", ""), self.state, self.steps_done,
-                           len(self.mission.steps), taken, self.mission.predicted_time_s, self.reason,
-                           tuple(self.reissued), tuple(self.recovered), self.on_floor, tuple(self.transitions))
+                           len(self.mission.steps), taken, self.mission.predicted_time_s, reason,
+                           tuple(self.reissued), tuple(self.recovered), self.on_floor, tuple(self.transitions),
+                           stopped, k, command)
 
 
 def fly_one(mission: Mission, tello: Any, log: DroneEventWriter, **options: Any) -> DroneResult:

@@ -10,6 +10,11 @@ per drone in its own thread:
   ``k`` every drone waits until all drones still flying have finished step ``k - 1``;
 * a drone that fails lands (by its policy) and is reported; the others go on, unless
   ``abort_all=True``, which lands them all;
+* ``stop`` (a :class:`threading.Event`, set from any thread: a notebook's Land button)
+  stops the run from outside: a motion in flight is ended at once with the SDK's ``stop``
+  (the drone hovers where it is), then every airborne drone lands through the abort path;
+  each result says ``stopped``, with the step reached (``reached_step``, ``reached_command``)
+  and the state ``aborted`` (never ``failed``);
 * ``KeyboardInterrupt`` (Ctrl-C) or an exception (from an event listener, or any bug)
   lands every airborne drone (each first finishes the command it has in flight); a second
   Ctrl-C while they land sends ``emergency`` to the drones still in the air. The first
@@ -133,7 +138,8 @@ def match_by_id(missions: Mapping[Any, Mission], clients: Mapping[Any, Any]) -> 
 def fly_fleet(missions: Mapping[Any, Mission], clients: Mapping[Any, Any], *, mode: str = "parallel",
               abort_all: bool = False, policy: RecoveryPolicy | None = None, log_dir: str | Path | None = None,
               on_event: Callable[[Event], object] | None = None, reraise: bool = True,
-              sync: Callable[[list, threading.Event], Any] | None = None) -> FleetResult:
+              sync: Callable[[list, threading.Event], Any] | None = None,
+              stop: threading.Event | None = None) -> FleetResult:
     """Fly every mission on its own drone's client, in parallel.
 
     Parameters
@@ -159,6 +165,10 @@ def fly_fleet(missions: Mapping[Any, Mission], clients: Mapping[Any, Any], *, mo
         (called before step ``k``; ``False`` stops the drone) and ``leave(drone_id)``
         (called when its mission ends), used instead of the mode's barrier (the
         synchronised run of timed plans, :mod:`uavplan.flight.schedule_gate`).
+    stop : threading.Event, optional
+        Set it (from another thread) to stop the flight: motions in flight are ended with
+        ``stop``, every drone lands and ends ``aborted`` with ``DroneResult.stopped`` and the
+        step it had reached. Already set at the start: no drone takes off.
 
     Returns
     -------
@@ -210,8 +220,17 @@ def fly_fleet(missions: Mapping[Any, Mission], clients: Mapping[Any, Any], *, mo
             finished[k].set()
 
     threads = [threading.Thread(target=fly, args=(k,), name=f"uavplan-mission-{k}", daemon=True) for k in ids]
+    watcher = None
+    if stop is not None:
+        watcher = threading.Thread(target=_watch_stop, args=(stop, executors, abort, finished),
+                                   name="uavplan-fleet-stop", daemon=True)
+        threads.append(watcher)
     for t in threads:
         t.start()
+    if stop is not None and stop.is_set():  # stopped before the start: nothing takes off
+        for ex in executors.values():
+            ex.stop_from_outside()
+        abort.set()
     interrupted = False
     try:
         start.set()
@@ -229,6 +248,8 @@ def fly_fleet(missions: Mapping[Any, Mission], clients: Mapping[Any, Any], *, mo
                         c.emergency()
                 _wait_all(finished.values(), limit=5.0)
     finally:
+        if watcher is not None:
+            watcher.join(1.0)
         if all(f.is_set() for f in finished.values()):
             log.close()
     for k in ids:  # a thread that did not come back (second Ctrl-C): report where its machine stood
@@ -240,6 +261,16 @@ def fly_fleet(missions: Mapping[Any, Mission], clients: Mapping[Any, Any], *, mo
         exc.fleet_result = result
         raise exc
     return result
+
+
+def _watch_stop(stop: threading.Event, executors: dict, abort: threading.Event, finished: dict) -> None:
+    """Until every drone is done: once ``stop`` is set, stop each drone's executor, then abort the fleet."""
+    while not all(f.is_set() for f in finished.values()):
+        if stop.wait(0.02):
+            for ex in executors.values():
+                ex.stop_from_outside()
+            abort.set()
+            return
 
 
 def _wait_all(events, limit: float | None = None) -> None:

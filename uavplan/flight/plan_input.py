@@ -18,12 +18,14 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass
+from dataclasses import field as dataclass_field
 from pathlib import Path
 from typing import Any
 
 from uavplan.constraints import FlightLimits
 from uavplan.errors import InvalidInputError, MapFormatError
-from uavplan.fleet.plan_file import plan_strategy, read_plan
+from uavplan.fleet.plan_file import plan_schedules, plan_strategy, read_plan
+from uavplan.fleet.plan_schema import TIMED_STRATEGIES
 from uavplan.fleet.report import DroneFailure, DronePlan, PlanReport, Reason
 from uavplan.mission.geofence import Geofence
 
@@ -46,6 +48,11 @@ class FlightPlan:
     strategy : str
         The planner's strategy: ``"sequential"`` routes are apart in space; the routes of
         ``"prioritized"`` and ``"cbs"`` are apart only on their schedules.
+    schedules : dict
+        drone id -> :class:`~uavplan.fleet.spacetime.schedule.TimedRoute` of every planned
+        drone of a time-aware plan (empty for a sequential plan, and for a version-1 file).
+    tick_s : float or None
+        Seconds per tick of the schedules' step-timing model.
     """
 
     drones: dict
@@ -54,6 +61,13 @@ class FlightPlan:
     source: str = "plan report"
     room_name: str = ""
     strategy: str = "sequential"
+    schedules: dict = dataclass_field(default_factory=dict)
+    tick_s: float | None = None
+
+    @property
+    def time_aware(self) -> bool:
+        """True when the routes are apart only if the drones keep their schedules."""
+        return self.strategy in TIMED_STRATEGIES
 
     @property
     def plans(self) -> dict:
@@ -68,8 +82,11 @@ class FlightPlan:
     def from_report(cls, report: PlanReport) -> FlightPlan:
         if report.voxel_map is None:
             raise MapFormatError("the plan report carries no room (voxel_map); cannot make the geofence")
+        strategy = str(getattr(report, "strategy", "sequential"))
+        schedules = dict(report.schedules) if strategy in TIMED_STRATEGIES else {}
         return cls(dict(report.results), report.limits, Geofence.from_voxel_map(report.voxel_map),
-                   room_name=report.room_name, strategy=str(getattr(report, "strategy", "sequential")))
+                   room_name=report.room_name, strategy=strategy, schedules=schedules,
+                   tick_s=report.tick_s if schedules else None)
 
     @classmethod
     def load(cls, path: str | Path, room_file: str | Path | None = None) -> FlightPlan:
@@ -80,7 +97,9 @@ class FlightPlan:
         file), its digest compared with the plan's ``room.sha256``, its box and the drones'
         pads compared with the plan's, and every route re-checked against the room and the
         plan's limits with :func:`uavplan.route.check.check_route` (and, for a sequential
-        plan, the separation of every pair of routes). Every error is an
+        plan, the separation of every pair of routes; for a time-aware plan with its
+        schedules, :func:`uavplan.fleet.check.check_schedules` over continuous time, the
+        drones without a route standing on their start pads). Every error is an
         :class:`~uavplan.errors.InvalidInputError` naming the file, the drone and the field.
         """
         source = str(path)
@@ -91,7 +110,8 @@ class FlightPlan:
         for n, d in enumerate(data["drones"]):
             where = f"drones[{n}]"
             drones[d["id"]] = drone_from_dict(d, source, where, limits.connectivity)
-        plan = cls(drones, limits, geofence, source, str(data["room"].get("name") or ""), plan_strategy(data))
+        plan = cls(drones, limits, geofence, source, str(data["room"].get("name") or ""), plan_strategy(data),
+                   plan_schedules(data), data.get("tick_s"))
         check_against_room(plan, data, source, path, room_file)
         return plan
 
@@ -160,6 +180,27 @@ def check_against_room(plan: FlightPlan, data: dict, source: str, plan_path: str
         close = separation_problems({k: d.route for k, d in plan.plans.items()}, vm.voxel_size, plan.limits)
         if close:
             raise MapFormatError(f"the routes are not separated: {close[0]}", source, "drones")
+    if plan.schedules:
+        _check_timed(plan, vm, index, source)
+
+
+def _check_timed(plan: FlightPlan, vm: Any, index: dict, source: str) -> None:
+    """The schedules against the room and the limits, and every pair apart over continuous time."""
+    from uavplan.fleet.check import check_schedules, schedule_problems, standing
+
+    for k, s in plan.schedules.items():
+        d = plan.drones[k]
+        problems = schedule_problems(s, plan.limits, vm, (tuple(d.start_cell), tuple(d.goal_cell)))
+        if problems:
+            raise MapFormatError(f"the schedule fails the room's check: {problems[0]}", source,
+                                 f"drones[{index[str(k)]}] (drone {k!r}).schedule")
+    schedules = dict(plan.schedules)
+    for k, f in plan.failures.items():  # a drone without a route stays on its start pad
+        if vm.inside((*f.start_cell, 0)):
+            schedules[k] = standing(k, f.start_cell, vm)
+    verdict = check_schedules(schedules, plan.limits, vm)
+    if verdict.conflicts:
+        raise MapFormatError(f"the schedules are not separated: {verdict.describe()}", source, "drones")
 
 
 def _cell(value: Any, source: str, field: str) -> tuple[int, int]:

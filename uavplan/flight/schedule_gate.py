@@ -211,7 +211,7 @@ class TimedFleetResult:
 def fly_timed(missions: Mapping[Any, TimedMission], clients: Mapping[Any, Any], *,
               separation: tuple[float, float, float] = (0.5, 0.5, 0.5), policy: RecoveryPolicy | None = None,
               abort_all: bool = False, log_dir: Any = None, on_event: Callable[[Event], object] | None = None,
-              reraise: bool = True) -> TimedFleetResult:
+              reraise: bool = True, stop: threading.Event | None = None) -> TimedFleetResult:
     """Fly timed missions (:func:`uavplan.mission.scheduled.timed_missions`), kept in step by a :class:`ScheduleGate`.
 
     Parameters
@@ -222,8 +222,9 @@ def fly_timed(missions: Mapping[Any, TimedMission], clients: Mapping[Any, Any], 
     separation : (sx, sy, sz)
         Least distance between two drones' claims along x, y and z [m]; the plan's limits'
         ``(separation_horizontal_m, separation_horizontal_m, separation_vertical_m)``.
-    policy, abort_all, log_dir, on_event, reraise
-        As :func:`~uavplan.flight.fleet.fly_fleet`.
+    policy, abort_all, log_dir, on_event, reraise, stop
+        As :func:`~uavplan.flight.fleet.fly_fleet` (``stop``: set it to land every drone at once;
+        a drone waiting at the gate stops there, each result names the step it had reached).
 
     Returns
     -------
@@ -236,7 +237,8 @@ def fly_timed(missions: Mapping[Any, TimedMission], clients: Mapping[Any, Any], 
         return gates[-1]
 
     fleet = fly_fleet({k: m.mission for k, m in missions.items()}, clients, mode="barrier", abort_all=abort_all,
-                      policy=policy, log_dir=log_dir, on_event=on_event, reraise=reraise, sync=sync)
+                      policy=policy, log_dir=log_dir, on_event=on_event, reraise=reraise, sync=sync,
+                      stop=stop)
     gate = gates[0]
     return TimedFleetResult(fleet, gate.deadlock, tuple(gate.waits))
 

@@ -8,7 +8,9 @@ the same check to give the reply a real drone gives (``out of range``,
 
 Ranges are those of the Tello SDK 2.0 User Guide, as used by Reibán (2021, Table III):
 moves 20–500 cm, rotations 1–360°, ``go x y z speed`` with x, y, z in −500..500 cm (not
-all three within −20..20) and speed 10–100 cm/s.
+all three within −20..20) and speed 10–100 cm/s. ``stop`` (hover at once; the guide: "works
+at any time") takes no argument and is a control command: answered ``ok`` at once, also while
+a motion is under way (which it ends).
 
 >>> parse_command("forward 100").args
 (100,)
@@ -33,7 +35,7 @@ from uavplan.sdk.errors import CommandError
 class CommandKind(Enum):
     """How a command is answered."""
 
-    #: answered ``ok``/``error`` at once (``command``, ``speed x``, ``mon`` …)
+    #: answered ``ok``/``error`` at once (``command``, ``speed x``, ``mon``, ``stop`` …)
     CONTROL = "control"
     #: answered when the action ends (``takeoff``, ``land``, moves, rotations, ``go``)
     MOTION = "motion"
@@ -134,6 +136,7 @@ def _specs() -> dict[str, CommandSpec]:
         CommandSpec("takeoff", M, doc="take off to about 0.8 m"),
         CommandSpec("land", M, doc="land"),
         CommandSpec("emergency", U, doc="stop the motors at once"),
+        CommandSpec("stop", C, doc="hover where it is at once (accepted at any time, also during a motion)"),
         *(CommandSpec(d, M, (_MOVE,), doc=f"fly {d} x cm") for d in ("up", "down", "left", "right", "forward", "back")),
         CommandSpec("cw", M, (_TURN,), doc="rotate x degrees clockwise"),
         CommandSpec("ccw", M, (_TURN,), doc="rotate x degrees counter-clockwise"),

@@ -821,6 +821,42 @@ class Tello:
         self._emit(outcome)
         return outcome
 
+    def stop(self) -> CommandOutcome:
+        """Hover where it is at once (``stop``); accepted at any time, also during a motion.
+
+        With no command of the caller in flight it is sent like any command and its ``ok``
+        awaited (``OK``). While one is in flight (a motion), ``stop`` goes out at once beside
+        it, as :meth:`emergency` does, and the outcome is ``SENT``: the drone ends the motion,
+        answers it ``forced stop`` and answers ``stop`` with ``ok``, which the motion's wait
+        drops (or, if it comes first, takes: a motion ``ok`` after a ``stop`` says nothing
+        about the motion). Either way a listener (:meth:`subscribe`) sees the ``stop`` outcome.
+        """
+        self._check_open()
+        cmd = build("stop")
+        if not self._slot.acquire(blocking=False):
+            now = time.monotonic()
+            self._last_send = now
+            self._sock.send(cmd.text.encode("ascii"))
+            outcome = CommandOutcome(self.host, cmd.text, Status.SENT, None, None, now, None, 0.0, self.time_scale)
+            self.outcomes.append(outcome)
+            self._emit(outcome)
+            return outcome
+        try:
+            self._check_open()
+            try:
+                self._settle(cmd)
+                p, was_airborne = self._send_and_wait(cmd, None, 1)
+            finally:
+                with self._cv:
+                    self._busy = False
+        finally:
+            self._slot.release()
+        outcome = self._outcome(p)
+        self._after(cmd, outcome, was_airborne)
+        self.outcomes.append(outcome)
+        self._emit(outcome)
+        return outcome
+
     def land_safely(self, attempts: int = 4) -> CommandOutcome:
         """Land, and make sure of it with the state stream.
 

@@ -12,7 +12,10 @@ the same rules.
 The methods block until the drones have answered; the panel runs them in a worker
 thread so that the kernel stays free (the emergency button must work while a command is
 under way). :meth:`FlightControl.emergency` never waits: it sends ``emergency`` to every
-drone at once, even in the middle of another command.
+drone at once, even in the middle of another command. :meth:`FlightControl.hold` does not
+wait for another command either: it sends the SDK's ``stop`` (hover where you are) to every
+connected drone; during a flight of the plan it also stops the flight (the hovering drones
+then land, as after Land).
 
 Examples
 --------
@@ -82,7 +85,7 @@ LABELS = {"takeoff": "take-off", "rc": "manual control", "fly": "flying the plan
 
 
 class StopFlight(Exception):
-    """Raised in the fleet run's event listener to land every drone (the panel's Land during a flight)."""
+    """The panel stopped a flight of the plan (Land or Hold during it); kept as the reason of the stop."""
 
 
 @dataclass(frozen=True)
@@ -402,6 +405,34 @@ class FlightControl:
             raise InvalidInputError(f"no drone {drone_id!r} in the fleet ({', '.join(map(str, self.clients))})")
         self.clients[drone_id].rc(int(a), int(b), int(c), int(d))
 
+    def hold(self) -> dict:
+        """Every connected drone hovers where it is at once (the SDK's ``stop``); drone id -> outcome.
+
+        Never waits for a command in flight: a motion under way is ended where the drone is
+        (answered ``forced stop``). During a flight of the plan the flight is stopped too: a
+        route cut short cannot go on, so the drones land (as with Land). Manual flight goes on
+        from the hover; a take-off or a landing under way is not cut short.
+        """
+        if self.swarm is None:
+            self._set(message="hold: nothing is connected")
+            return {}
+        flying = self.state is S.FLYING
+        if flying:
+            self._stop_flight.set()
+        outcomes = {}
+        for k, t in self.clients.items():
+            try:
+                outcomes[k] = t.stop()
+            except Exception as exc:  # a closed or broken client: the others still hold
+                outcomes[k] = exc
+        bad = [str(k) for k, o in outcomes.items()
+               if isinstance(o, Exception) or not (o.ok or o.status.value == "sent")]
+        text = "hold: every drone hovers" if not bad else f"hold: no answer to stop from drone(s) {', '.join(bad)}"
+        if flying:
+            text += "; stopping the flight: every drone lands ..."
+        self._set(message=text)
+        return outcomes
+
     def emergency(self) -> None:
         """Stop every motor at once (never waits; the drones fall)."""
         if self.swarm is None:
@@ -436,12 +467,10 @@ class FlightControl:
             self.events.append(event)
             if on_event is not None:
                 on_event(event)
-            if self._stop_flight.is_set():
-                raise StopFlight("stopped from the panel")
 
         try:
             result = fly_fleet(missions, {k: self.clients[k] for k in missions}, mode=mode, on_event=listen,
-                               reraise=False, log_dir=self.flight_folder / "events")
+                               reraise=False, log_dir=self.flight_folder / "events", stop=self._stop_flight)
         except BaseException:
             self._set(S.STOPPED if self.state is S.STOPPED else S.ON_GROUND, "the flight ended with an error")
             raise
@@ -450,8 +479,10 @@ class FlightControl:
         landed = [k for k, r in result.results.items() if r.ok]
         if self.state is S.STOPPED:
             text = "flight stopped by the emergency button"
-        elif isinstance(result.error, StopFlight):
-            text = "flight stopped from the panel: every drone landed"
+        elif self._stop_flight.is_set():
+            reached = ", ".join(f"drone {k} at step {r.reached_step} ({r.reached_command})"
+                                for k, r in result.results.items() if r.stopped)
+            text = "flight stopped from the panel: every drone landed" + (f" ({reached})" if reached else "")
         else:
             text = f"{len(landed)} of {len(missions)} drones flew their route and landed"
         airborne = any(t.airborne for t in self.clients.values())

@@ -7,8 +7,10 @@ while the drones flew, with a button that saved the odometry as CSV and XLSX.
 * **Connect** to the UDP emulator on loopback (one emulated drone per drone of the
   setup, each on its start pad) or to real drones at the setup's addresses; a
   **preflight** check per drone follows (battery, SDK version, state arriving);
-* **Take-off**, **Land**, and an **emergency** button that is always there and always
-  enabled: it stops every motor at once, even in the middle of another command;
+* **Take-off**, **Land**, **Hold** (every drone hovers where it is at once: the SDK's
+  ``stop``, also in the middle of a move; during a flight of the plan the flight stops and
+  the drones land), and an **emergency** button that is always there and always enabled:
+  it stops every motor at once, even in the middle of another command;
 * **Fly plan** in the thesis's command style or the compact one, in parallel or in
   lock-step;
 * live telemetry: one line per drone with its height (``tof``) and battery, refreshed
@@ -34,6 +36,9 @@ from uavplan.ui._common import WidgetMixin, button, html_widget, message_html
 from uavplan.ui.flight_control import FlightControl, PanelState
 
 READING_INTERVAL_S = 0.25
+#: the panel states in which Hold is enabled: drones in the air, hovering or flying (a take-off or a
+#: landing under way is not cut short by ``stop``)
+_HOLD_STATES = frozenset({PanelState.AIRBORNE, PanelState.FLYING})
 
 
 class FlightPanel(WidgetMixin):
@@ -101,6 +106,8 @@ class FlightPanel(WidgetMixin):
             "fly": button("Fly plan", "uavplan-flight-fly", icon="paper-plane", style="primary"),
             "save": button("Save log", "uavplan-flight-save", icon="save"),
         }
+        self.hold_button = button("Hold", "uavplan-flight-hold", icon="pause", style="warning",
+                                  tooltip="every drone hovers where it is, now")
         self.emergency_button = button("EMERGENCY", "uavplan-flight-emergency", icon="stop", style="danger",
                                        tooltip="stop every motor now", width="160px")
         self.style_input = w.ToggleButtons(options=["thesis", "compact"], value="thesis",
@@ -128,6 +135,7 @@ class FlightPanel(WidgetMixin):
         for name, b in self.buttons.items():
             b.on_click(lambda _b, _h=handlers[name]: self._clicked(_h))
         self.emergency_button.on_click(lambda _b: self.emergency())
+        self.hold_button.on_click(lambda _b: self.hold())
         self.control.on_change(lambda _c: self._refresh())
         if hasattr(plan, "on_plan"):
             plan.on_plan(lambda report: self._refresh())
@@ -138,7 +146,7 @@ class FlightPanel(WidgetMixin):
         self.widget = w.VBox([
             w.HBox([self.mode_input, self.time_scale_input, b["connect"], b["disconnect"], self.emergency_button]),
             w.HBox([self.state_label, self.message]),
-            w.HBox([w.VBox([b["preflight"], w.HBox([b["takeoff"], b["land"]]),
+            w.HBox([w.VBox([b["preflight"], w.HBox([b["takeoff"], b["land"], self.hold_button]),
                             w.HBox([b["fly"], self.style_input]), self.fleet_mode_input]),
                     w.VBox([self.preflight_table, self.result_table])]),
             self.readings,
@@ -245,6 +253,11 @@ class FlightPanel(WidgetMixin):
             return result
         return self._run(fly_and_show, wait)
 
+    def hold(self) -> dict:
+        """Every drone hovers where it is now (``stop``; runs at once, in the kernel's thread, even while
+        another action runs); during a flight of the plan the flight stops and the drones land."""
+        return self.control.hold()
+
     def emergency(self) -> None:
         """Stop every motor now (runs at once, in the kernel's thread, even while another action runs)."""
         self.control.emergency()
@@ -328,6 +341,7 @@ class FlightPanel(WidgetMixin):
             self.buttons["connect"].disabled = True  # nothing runs until every drone entry is valid
             self.buttons["connect"].tooltip = "fix the drone entries first"
         self.emergency_button.disabled = False  # always there, always enabled
+        self.hold_button.disabled = c.state not in _HOLD_STATES  # whenever something may fly, busy or not
         self.mode_input.disabled = self.time_scale_input.disabled = c.state is not PanelState.DISCONNECTED
         kind = "error" if c.state is PanelState.STOPPED else "ok" if c.connected else "muted"
         self.state_label.value = message_html(f"[{c.state}]", kind)

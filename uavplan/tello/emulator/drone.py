@@ -17,6 +17,11 @@ Behaviour of the real drone (SDK 2.0 guide, real-drone reports; Reibán 2021, se
   ``error Auto land`` while it lands by itself;
 * it lands by itself after 15 s without a command, and below 5 % battery;
 * ``emergency`` stops the motors (it falls) and is not answered; ``rc`` is never answered;
+* ``stop`` is answered ``ok`` at any time (the guide: "hovers in the air … works at any
+  time"). It ends a move, turn or ``go`` under way where the drone is (it hovers there,
+  also after ``rc``); the interrupted motion is then answered ``forced stop``, sent just
+  before the ``ok`` (the guide does not say; real drones answer so). A take-off or a
+  landing (commanded or automatic) is not cut short: it goes on;
 * the battery drains (100 % lasts about 13 min of flight), the height never goes below the
   floor and ``down`` stops at the lowest hover height.
 
@@ -257,6 +262,9 @@ class EmulatedDrone:
         except CommandError as exc:
             out.append(self._reply(now, exc.reply, seq, word))
             return out
+        if command.name == "stop":
+            out.extend(self._stop(now, seq))
+            return out
         reply = self._execute(command, now, seq)
         if reply is not None:
             out.append(self._reply(now, reply, seq, command.text))
@@ -334,6 +342,23 @@ class EmulatedDrone:
             z = max(z, min(here.z, env.min_height))
         segment = line(now, here, (here.x + dx, here.y + dy, z), speed, env.accel)
         self._begin(now, segment, seq, command.text)
+
+    def _stop(self, now: float, seq: int) -> list[Outgoing]:
+        """``stop``: hover where it is; ``forced stop`` for the motion it ends, then ``ok``."""
+        at = now + self._latency()
+        out: list[Outgoing] = []
+        action = self.action
+        here = self.segment.at(now).pose
+        if action is not None and not action.lands and action.command != "takeoff":
+            self.segment = hold(now, here)
+            self.action = None
+            self.last_action_end = now
+            if action.seq is not None:
+                out.append(Outgoing(at, "forced stop", action.seq, action.command))
+        elif action is None and self.motors_on and self.segment.kind == "velocity":
+            self.segment = hold(now, here)
+        out.append(Outgoing(at, "ok", seq, "stop"))
+        return out
 
     def _emergency(self, now: float) -> None:
         if not self.motors_on:
