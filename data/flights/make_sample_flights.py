@@ -15,7 +15,6 @@ prints their tables.
 from pathlib import Path
 
 from uavplan.experiments import EXPERIMENT_DRIFT, fly_recorded, plan_room, remove_flight
-
 from uavplan.tello.emulator import Drift
 
 HERE = Path(__file__).resolve().parent
