@@ -45,7 +45,7 @@ def test_json_output_is_the_plan_file(capsys, tmp_path):
     printed = json.loads(capsys.readouterr().out)
     written = read_plan(out_file)
     assert printed == written
-    assert (written["format"], written["version"]) == ("uavplan.plan", 1)
+    assert (written["format"], written["version"]) == ("uavplan.plan", 2)
     assert written["limits"]["name"] == "thesis" and written["limits"]["support_below"] is True
     assert written["room"]["name"] == "thesis-environment-3" and written["room"]["shape"] == [6, 6, 4]
     assert len(written["room"]["sha256"]) == 64

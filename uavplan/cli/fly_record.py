@@ -1,0 +1,112 @@
+"""``uavplan fly --record DIR``: the flight recorder around a fleet flight, and the metadata ``uavplan analyze`` reads.
+
+The folder is the recorder's (:class:`~uavplan.telemetry.recorder.FlightRecorder`):
+``state.csv``, ``meta.json`` (with the plan file, the missions flown with the time each
+command was sent, every drone's result and, on the emulator, its seed, drift and faults),
+``garbled.csv``, ``truth.csv`` (emulated flights only) and, once the drones are down,
+``flight.xlsx`` and ``flight.parquet``. ``uavplan analyze DIR`` then needs no ``--plan``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from uavplan.errors import InvalidInputError
+from uavplan.validation import check_output_dir
+
+#: emulated seconds recorded after the last drone landed, so that its last state lines are kept [s]
+TAIL_S = 1.0
+
+
+def check_record_dir(text: str) -> Path:
+    """The ``--record`` folder, checked before anything flies (nothing is made here).
+
+    Refused, naming ``--record``: a file in the way (the path or one of its parents), a
+    folder that cannot be written to, a folder that holds a recorded flight already.
+    """
+    from uavplan.telemetry.recorder import STATE_FILE
+
+    p = check_output_dir(text, "--record")
+    probe = next((q for q in (p, *p.parents) if q.exists()), None)
+    if probe is not None and not os.access(probe, os.W_OK | os.X_OK):
+        raise InvalidInputError(f"--record: cannot write in {probe}")
+    if (p / STATE_FILE).exists():
+        raise InvalidInputError(f"--record: {p} holds a recorded flight already ({STATE_FILE}); "
+                                "record into a new folder")
+    return p
+
+
+def send_times(outcomes: list, commands: tuple[str, ...], start_monotonic: float, time_scale: float) -> list | None:
+    """When each mission command was sent, in the recording's time base [s] (``None`` if one is missing).
+
+    ``outcomes`` are the client's :class:`~uavplan.tello.outcome.CommandOutcome` in the order
+    sent; each command takes the first not yet used outcome of the same text, a re-issued
+    command its last one (as :func:`uavplan.experiments.send_times`).
+    """
+    times, i = [], 0
+    for n, command in enumerate(commands):
+        while i < len(outcomes) and outcomes[i].command != command:
+            i += 1
+        if i == len(outcomes):
+            return None
+        j = i
+        nxt = commands[n + 1] if n + 1 < len(commands) else None
+        while j + 1 < len(outcomes) and outcomes[j + 1].command == command and command != nxt:
+            j += 1
+        times.append((outcomes[j].sent_at - start_monotonic) * time_scale)
+        i = j + 1
+    return times
+
+
+def mission_metadata(missions: Mapping, clients: Mapping, rec: Any, style: str) -> dict:
+    """The ``mission`` metadata of a flight (:func:`uavplan.telemetry.analysis.references_from_meta` reads it)."""
+    drones = {}
+    for k, m in missions.items():
+        drones[str(k)] = {
+            "commands": list(m.commands), "start_m": list(m.start_m), "heading_deg": m.heading_deg,
+            "waypoints_m": [list(p) for p in m.waypoints_m], "predicted_time_s": m.predicted_time_s,
+            "send_times": send_times(list(getattr(clients[k], "outcomes", ())), m.commands, rec.start_monotonic,
+                                     rec.time_scale),
+        }
+    return {"style": style, "drones": drones}
+
+
+def start_recorder(folder: Path, missions: Mapping, clients: Mapping, emulator: Any, *, plan: dict, label: str,
+                   time_scale: float, emulator_meta: dict | None) -> Any:
+    """A :class:`~uavplan.telemetry.recorder.FlightRecorder` on the fleet's shared state receiver."""
+    from uavplan.telemetry.recorder import FlightRecorder
+
+    starts = {k: (*m.start_m, m.heading_deg) for k, m in missions.items()}
+    meta: dict = {"label": label, "plan": plan, "emulator": emulator_meta}
+    if emulator is not None:
+        meta["emulator"] = (emulator_meta or {}) | {"envelope": dataclasses.asdict(emulator.envelope)}
+    emulated = emulator is not None
+    rec = FlightRecorder(folder, {c.host: k for k, c in clients.items()}, time_scale=time_scale if emulated else 1.0,
+                         starts=starts, start_monotonic=emulator.clock.start if emulated else None,
+                         metadata=meta)
+    receiver = getattr(next(iter(clients.values())), "receiver", None)
+    if receiver is not None:
+        rec.attach(receiver)
+    return rec
+
+
+def finish_recorder(rec: Any, missions: Mapping, clients: Mapping, emulator: Any, result: Any, style: str) -> dict:
+    """After the flight: the missions and results into ``meta.json``, the truth, then XLSX and Parquet."""
+    if result is not None:
+        time.sleep(TAIL_S / rec.time_scale)
+    try:
+        rec.note(mission=mission_metadata(missions, clients, rec, style))
+        if result is not None:
+            rec.note(fleet={str(k): {"state": str(r.state), "steps_done": r.steps_done, "steps_total": r.steps_total,
+                                     "time_taken_s": r.time_taken_s, "predicted_s": r.predicted_s,
+                                     "reason": r.reason} for k, r in result.results.items()})
+        if emulator is not None:
+            rec.add_truth({k: emulator.truth(c.host) for k, c in clients.items()})
+    finally:
+        rec.close()
+    return rec.export()
