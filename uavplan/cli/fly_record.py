@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from uavplan.errors import InvalidInputError
+from uavplan.telemetry.metadata import mission_metadata
 from uavplan.validation import check_output_dir
 
 #: emulated seconds recorded after the last drone landed, so that its last state lines are kept [s]
@@ -39,41 +40,6 @@ def check_record_dir(text: str) -> Path:
         raise InvalidInputError(f"--record: {p} holds a recorded flight already ({STATE_FILE}); "
                                 "record into a new folder")
     return p
-
-
-def send_times(outcomes: list, commands: tuple[str, ...], start_monotonic: float, time_scale: float) -> list | None:
-    """When each mission command was sent, in the recording's time base [s] (``None`` if one is missing).
-
-    ``outcomes`` are the client's :class:`~uavplan.tello.outcome.CommandOutcome` in the order
-    sent; each command takes the first not yet used outcome of the same text, a re-issued
-    command its last one (as :func:`uavplan.experiments.send_times`).
-    """
-    times, i = [], 0
-    for n, command in enumerate(commands):
-        while i < len(outcomes) and outcomes[i].command != command:
-            i += 1
-        if i == len(outcomes):
-            return None
-        j = i
-        nxt = commands[n + 1] if n + 1 < len(commands) else None
-        while j + 1 < len(outcomes) and outcomes[j + 1].command == command and command != nxt:
-            j += 1
-        times.append((outcomes[j].sent_at - start_monotonic) * time_scale)
-        i = j + 1
-    return times
-
-
-def mission_metadata(missions: Mapping, clients: Mapping, rec: Any, style: str) -> dict:
-    """The ``mission`` metadata of a flight (:func:`uavplan.telemetry.analysis.references_from_meta` reads it)."""
-    drones = {}
-    for k, m in missions.items():
-        drones[str(k)] = {
-            "commands": list(m.commands), "start_m": list(m.start_m), "heading_deg": m.heading_deg,
-            "waypoints_m": [list(p) for p in m.waypoints_m], "predicted_time_s": m.predicted_time_s,
-            "send_times": send_times(list(getattr(clients[k], "outcomes", ())), m.commands, rec.start_monotonic,
-                                     rec.time_scale),
-        }
-    return {"style": style, "drones": drones}
 
 
 def start_recorder(folder: Path, missions: Mapping, clients: Mapping, emulator: Any, *, plan: dict, label: str,
