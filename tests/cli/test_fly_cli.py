@@ -8,7 +8,6 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 from contextlib import contextmanager
 
@@ -23,18 +22,12 @@ from uavplan.fleet.plan_file import write_plan
 from uavplan.flight.events import read_events
 from uavplan.mission import to_mission
 from uavplan.tello import emulated_swarm
-from uavplan.tello.registry import open_objects
-from uavplan.tello.testing import LoopbackGuard
 from uavplan.world.rooms import Room
 
 
 @pytest.fixture(autouse=True)
-def loopback_only():
-    with LoopbackGuard() as guard:
-        yield guard
-    assert guard.violations == []
-    assert open_objects() == []
-    assert not [t.name for t in threading.enumerate() if t.name.startswith("uavplan-mission")]
+def _on_loopback(loopback_only):
+    """Every test here: sockets on loopback only, nothing left open (tests/cli/conftest.py)."""
 
 
 def _write(tmp_path, drones, name="plan.json"):

@@ -8,7 +8,6 @@ import copy
 import csv
 import json
 import math
-import threading
 from contextlib import contextmanager
 
 import pytest
@@ -19,8 +18,6 @@ from uavplan.data import path
 from uavplan.fleet import plan_fleet
 from uavplan.flight import closest_approach, separation_of, true_tracks
 from uavplan.mission import timed_missions
-from uavplan.tello.registry import open_objects
-from uavplan.tello.testing import LoopbackGuard
 from uavplan.world.rooms import Room
 
 pytestmark = pytest.mark.udp
@@ -32,12 +29,8 @@ TOL_M = 1e-3
 
 
 @pytest.fixture(autouse=True)
-def loopback_only():
-    with LoopbackGuard() as guard:
-        yield guard
-    assert guard.violations == []
-    assert open_objects() == []
-    assert not [t.name for t in threading.enumerate() if t.name.startswith("uavplan-mission")]
+def _on_loopback(loopback_only):
+    """Every test here: sockets on loopback only, nothing left open (tests/cli/conftest.py)."""
 
 
 @pytest.fixture(scope="module")

@@ -834,13 +834,7 @@ class Tello:
         self._check_open()
         cmd = build("stop")
         if not self._slot.acquire(blocking=False):
-            now = time.monotonic()
-            self._last_send = now
-            self._sock.send(cmd.text.encode("ascii"))
-            outcome = CommandOutcome(self.host, cmd.text, Status.SENT, None, None, now, None, 0.0, self.time_scale)
-            self.outcomes.append(outcome)
-            self._emit(outcome)
-            return outcome
+            return self._send_unanswered(cmd)
         try:
             self._check_open()
             try:
