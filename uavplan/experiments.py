@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from uavplan.mission import missions_for
-from uavplan.telemetry.metadata import mission_metadata
+from uavplan.telemetry.metadata import fleet_results_metadata, mission_metadata
 from uavplan.tello.emulator import Drift
 
 __all__ = [
@@ -124,7 +124,7 @@ class FlightSession:
         """Start the emulator, the recorder and the flight (returns at once)."""
         from uavplan.fleet.plan_file import plan_to_dict
         from uavplan.flight.fleet import emulated_fleet
-        from uavplan.telemetry.recorder import FlightRecorder
+        from uavplan.telemetry.recorder import fleet_recorder
 
         if self._thread is not None:
             return self
@@ -132,14 +132,11 @@ class FlightSession:
             emulated_fleet(self.missions, time_scale=self.time_scale, seed=self.seed, drift=self.drift))
         self.emulator, self.clients = emu, clients
         try:
-            starts = {k: (*m.start_m, m.heading_deg) for k, m in self.missions.items()}
             meta = {"label": self.label, "plan": plan_to_dict(self.report, self.room_file),
                     "emulator": {"seed": self.seed, "time_scale": self.time_scale,
                                  "drift": dataclasses.asdict(self.drift), "envelope": dataclasses.asdict(emu.envelope)}}
-            self.recorder = FlightRecorder(self.folder, {c.host: k for k, c in clients.items()},
-                                           time_scale=self.time_scale, starts=starts, start_monotonic=emu.clock.start,
-                                           metadata=meta)
-            self.recorder.attach(next(iter(clients.values())).receiver)
+            self.recorder = fleet_recorder(self.folder, self.missions, clients, emulator=emu,
+                                           time_scale=self.time_scale, metadata=meta)
         except BaseException:
             self._stack.close()
             raise
@@ -155,9 +152,7 @@ class FlightSession:
             self.fleet = fly_fleet(self.missions, clients, mode="parallel", log_dir=self.folder / "events")
             time.sleep(self.tail_s / self.time_scale)
             rec.note(mission=mission_metadata(self.missions, clients, rec, self.style),
-                     fleet={str(k): {"state": str(r.state), "steps_done": r.steps_done, "steps_total": r.steps_total,
-                                     "time_taken_s": r.time_taken_s, "predicted_s": r.predicted_s,
-                                     "reason": r.reason} for k, r in self.fleet.results.items()})
+                     fleet=fleet_results_metadata(self.fleet))
             rec.add_truth({k: emu.truth(c.host) for k, c in clients.items()})
         except BaseException as exc:  # handed to wait()
             self.error = exc

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from uavplan.errors import InvalidInputError
-from uavplan.telemetry.metadata import mission_metadata
+from uavplan.telemetry.metadata import fleet_results_metadata, mission_metadata
 from uavplan.validation import check_output_dir
 
 #: emulated seconds recorded after the last drone landed, so that its last state lines are kept [s]
@@ -45,20 +45,12 @@ def check_record_dir(text: str) -> Path:
 def start_recorder(folder: Path, missions: Mapping, clients: Mapping, emulator: Any, *, plan: dict, label: str,
                    time_scale: float, emulator_meta: dict | None) -> Any:
     """A :class:`~uavplan.telemetry.recorder.FlightRecorder` on the fleet's shared state receiver."""
-    from uavplan.telemetry.recorder import FlightRecorder
+    from uavplan.telemetry.recorder import fleet_recorder
 
-    starts = {k: (*m.start_m, m.heading_deg) for k, m in missions.items()}
     meta: dict = {"label": label, "plan": plan, "emulator": emulator_meta}
     if emulator is not None:
         meta["emulator"] = (emulator_meta or {}) | {"envelope": dataclasses.asdict(emulator.envelope)}
-    emulated = emulator is not None
-    rec = FlightRecorder(folder, {c.host: k for k, c in clients.items()}, time_scale=time_scale if emulated else 1.0,
-                         starts=starts, start_monotonic=emulator.clock.start if emulated else None,
-                         metadata=meta)
-    receiver = getattr(next(iter(clients.values())), "receiver", None)
-    if receiver is not None:
-        rec.attach(receiver)
-    return rec
+    return fleet_recorder(folder, missions, clients, emulator=emulator, time_scale=time_scale, metadata=meta)
 
 
 def finish_recorder(rec: Any, missions: Mapping, clients: Mapping, emulator: Any, result: Any, style: str) -> dict:
@@ -68,9 +60,7 @@ def finish_recorder(rec: Any, missions: Mapping, clients: Mapping, emulator: Any
     try:
         rec.note(mission=mission_metadata(missions, clients, rec, style))
         if result is not None:
-            rec.note(fleet={str(k): {"state": str(r.state), "steps_done": r.steps_done, "steps_total": r.steps_total,
-                                     "time_taken_s": r.time_taken_s, "predicted_s": r.predicted_s,
-                                     "reason": r.reason} for k, r in result.results.items()})
+            rec.note(fleet=fleet_results_metadata(result))
         if emulator is not None:
             rec.add_truth({k: emulator.truth(c.host) for k, c in clients.items()})
     finally:

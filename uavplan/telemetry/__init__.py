@@ -3,7 +3,8 @@
 Public names (imported on first use, so ``import uavplan.telemetry`` loads no pandas):
 
 * :class:`FlightRecorder`: every state line of every drone to CSV as it arrives, with ``meta.json``;
-  :func:`mission_metadata`, :func:`send_times`: the missions' commands and send times kept in it;
+  :func:`fleet_recorder` sets one up for a fleet flight; :func:`mission_metadata`, :func:`send_times`,
+  :func:`fleet_results_metadata`: the missions' commands, send times and results kept in it;
 * :func:`read_flight`, :class:`FlightLog`, :func:`write_xlsx`, :func:`write_parquet`: logs read and written;
 * :func:`analyze`, :class:`FlightAnalysis`, :func:`rmse`, :func:`align`: times and RMSE per axis (eq. 11);
 * :class:`Reference`: the planned trajectory of a mission in time;
@@ -18,8 +19,8 @@ from __future__ import annotations
 from uavplan.lazy import lazy_exports
 
 _MODULES = {
-    "uavplan.telemetry.recorder": ("FlightRecorder",),
-    "uavplan.telemetry.metadata": ("mission_metadata", "send_times"),
+    "uavplan.telemetry.recorder": ("FlightRecorder", "fleet_recorder"),
+    "uavplan.telemetry.metadata": ("mission_metadata", "send_times", "fleet_results_metadata"),
     "uavplan.telemetry.export": ("read_flight", "FlightLog", "write_xlsx", "write_parquet"),
     "uavplan.telemetry.analysis": ("analyze", "FlightAnalysis", "rmse", "align"),
     "uavplan.telemetry.reference": ("Reference",),

@@ -1,4 +1,4 @@
-"""The ``mission`` metadata of a recorded flight: each drone's commands and when they were sent.
+"""The metadata of a recorded flight: each drone's commands and when they were sent, and its result.
 
 :func:`uavplan.telemetry.analysis.references_from_meta` reads it back, so that a recording
 (``meta.json``) can be analysed without its plan.
@@ -46,3 +46,10 @@ def mission_metadata(missions: Mapping, clients: Mapping, rec: Any, style: str) 
             "send_times": send_times(list(clients[k].outcomes), m.commands, rec.start_monotonic, rec.time_scale),
         }
     return {"style": style, "drones": drones}
+
+
+def fleet_results_metadata(result: Any) -> dict:
+    """The ``fleet`` metadata of a flight: drone id -> its state, steps, times and reason."""
+    return {str(k): {"state": str(r.state), "steps_done": r.steps_done, "steps_total": r.steps_total,
+                     "time_taken_s": r.time_taken_s, "predicted_s": r.predicted_s, "reason": r.reason}
+            for k, r in result.results.items()}

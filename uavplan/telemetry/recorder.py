@@ -349,6 +349,24 @@ class FlightRecorder:
             write_json(self.folder / META_FILE, self.meta)
 
 
+def fleet_recorder(folder: str | Path, missions: Mapping, clients: Mapping, *, emulator: Any = None,
+                   time_scale: float = 1.0, metadata: dict | None = None) -> FlightRecorder:
+    """A :class:`FlightRecorder` of a fleet flight, attached to the clients' shared state receiver.
+
+    ``missions`` and ``clients`` are keyed by drone id: each client's host is mapped to its drone,
+    each mission's start pose starts that drone's odometry. On the emulator (``emulator`` given) the
+    recording keeps the emulator's clock and ``time_scale``; real drones are recorded at time scale 1.
+    """
+    starts = {k: (*m.start_m, m.heading_deg) for k, m in missions.items()}
+    emulated = emulator is not None
+    rec = FlightRecorder(folder, {c.host: k for k, c in clients.items()}, time_scale=time_scale if emulated else 1.0,
+                         starts=starts, start_monotonic=emulator.clock.start if emulated else None, metadata=metadata)
+    receiver = getattr(next(iter(clients.values())), "receiver", None)
+    if receiver is not None:
+        rec.attach(receiver)
+    return rec
+
+
 def _version() -> str:
     from uavplan import __version__
 
