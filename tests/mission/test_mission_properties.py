@@ -15,6 +15,7 @@ import pytest
 from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 
+from tests.sdk_oracle import sdk_in_range
 from tests.voxel_oracle import takeoff_layer
 from uavplan.constraints import TELLO, THESIS
 from uavplan.fleet import plan_fleet
@@ -22,26 +23,6 @@ from uavplan.geometry import corners
 from uavplan.mission import Geofence, MissionError, to_mission
 from uavplan.sdk import replay
 from uavplan.world.voxel_map import VoxelMap
-
-# SDK 2.0 User Guide: moves 20-500 cm, turns 1-360 degrees, go -500..500 (not all within +-20), speed 10-100
-_MOVES = {"up", "down", "left", "right", "forward", "back"}
-
-
-def sdk_in_range(command: str) -> bool:
-    word, *args = command.split()
-    values = [int(a) for a in args]
-    if word in ("command", "takeoff", "land"):
-        return not values
-    if word in _MOVES:
-        return len(values) == 1 and 20 <= values[0] <= 500
-    if word in ("cw", "ccw"):
-        return len(values) == 1 and 1 <= values[0] <= 360
-    if word == "speed":
-        return len(values) == 1 and 10 <= values[0] <= 100
-    if word == "go":
-        x, y, z, s = values
-        return all(-500 <= v <= 500 for v in (x, y, z)) and 10 <= s <= 100 and max(abs(x), abs(y), abs(z)) > 20
-    return False
 
 
 @st.composite

@@ -13,6 +13,7 @@ import pytest
 from hypothesis import event, example, given, settings
 from hypothesis import strategies as st
 
+from tests.sdk_oracle import sdk_in_range
 from tests.voxel_oracle import takeoff_layer
 from uavplan.constraints import TELLO, THESIS
 from uavplan.data import path
@@ -25,25 +26,6 @@ from uavplan.world.voxel_map import VoxelMap
 
 REAL_TAKEOFF_M = 0.8  # where a Tello EDU's `takeoff` leaves it
 PRESETS = {"tello": TELLO, "thesis": THESIS}
-_MOVES = {"up", "down", "left", "right", "forward", "back"}
-
-
-def sdk_ok(command: str) -> bool:
-    """SDK 2.0: moves 20-500 cm, turns 1-360 degrees, go -500..500 cm with one of x, y, z beyond 20 cm."""
-    word, *args = command.split()
-    values = [int(a) for a in args]
-    if word in ("command", "takeoff", "land"):
-        return not values
-    if word in _MOVES:
-        return len(values) == 1 and 20 <= values[0] <= 500
-    if word in ("cw", "ccw"):
-        return len(values) == 1 and 1 <= values[0] <= 360
-    if word == "speed":
-        return len(values) == 1 and 10 <= values[0] <= 100
-    if word == "go":
-        x, y, z, s = values
-        return all(-500 <= v <= 500 for v in (x, y, z)) and 10 <= s <= 100 and max(abs(x), abs(y), abs(z)) > 20
-    return False
 
 
 def random_room(voxel: float, limits, seed: int, n_drones: int, extra_layers: int):
@@ -67,7 +49,7 @@ def check_flyable(vm: VoxelMap, report, styles=("thesis", "compact")) -> None:
     for plan in report.plans.values():
         for style in styles:
             mission = to_mission(plan, report.limits, style, geofence=fence, takeoff_height_m=REAL_TAKEOFF_M)
-            assert all(sdk_ok(c) for c in mission.commands), (style, mission.commands)
+            assert all(sdk_in_range(c) for c in mission.commands), (style, mission.commands)
             # the first climb goes from 0.8 m to the take-off layer's centre
             climb = round(100 * plan.waypoints_m[1][2]) - round(100 * REAL_TAKEOFF_M)
             after = mission.commands[3]

@@ -56,8 +56,6 @@ def plan_sequential(voxel_map: Any, drones: Iterable[Any], limits: FlightLimits,
     by_id = {t.id: t for t in tasks}
     base = tuple(by_id) if order is None else _check_order(order, by_id)
     band = limits.layers(voxel_map.voxel_size, voxel_map.shape[2])
-    if try_orders < 0:
-        raise InvalidInputError(f"try_orders must be 0 or more, got {try_orders}")
 
     best = _plan_in_order(voxel_map, by_id, base, limits, band, engine)
     tried = 1
