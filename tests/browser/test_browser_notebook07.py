@@ -182,12 +182,16 @@ def test_take_off_raises_the_emulated_drones_height_in_the_live_panel(nb):
     nb.page.wait_for_function("(b) => !b.disabled", arg=takeoff.element_handle())
     takeoff.click()
     nb.page.wait_for_function(f"() => {height} >= 50", timeout=30_000)
-    assert panel.locator(".uavplan-flight-land").is_enabled() and takeoff.is_disabled()
+    # the label shows the climb while the take-off command still runs (one action at a time: Land is
+    # enabled once it has returned, which the browser learns a moment later)
+    land = panel.locator(".uavplan-flight-land")
+    nb.page.wait_for_function("(b) => !b.disabled", arg=land.element_handle(), timeout=30_000)
+    assert land.is_enabled() and takeoff.is_disabled()
     nb.page.wait_for_function("([img, old]) => img.getAttribute('src') !== old",
                               arg=[plot.element_handle(), plot_before], timeout=10_000)
     time.sleep(1.2)  # let the live plot draw the climb before the picture
     nb.screenshot("flight-panel", panel, readme=True)
-    panel.locator(".uavplan-flight-land").click()
+    land.click()
     nb.page.wait_for_function(f"() => {height} <= 15", timeout=30_000)
     panel.locator(".uavplan-flight-state", has_text="[on_ground]").wait_for(timeout=30_000)
     panel.locator(".uavplan-flight-disconnect").click()
