@@ -150,7 +150,7 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
         incumbent = prioritized(problem, try_orders=try_orders, seed=seed, max_expansions=max_expansions,
                                 time_limit_s=time_limit_s / 2)
     stats = {"nodes": 0, "generated": 1, "expanded": 0, "bypasses": 0, "lower_bound": 0, "merges": 0,
-             "pruned_by_limit": 0}
+             "pruned_by_limit": 0, "joint_reused": 0}
 
     # agents that cannot arrive even alone stay on their pads; they are hard obstacles for the others
     static = ReservationTable(problem)
@@ -172,6 +172,7 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
             failures[a] = r
     agents = set(root_paths)
     group: dict = {a: (a,) for a in agents}  # agent -> the sorted members of its group
+    joint_plans: dict = {}  # (members, their constraints) -> the meta-agent's plan
 
     def plan(members: tuple, constraints: dict, avoid: Any) -> _Plan:
         if len(members) == 1:
@@ -181,9 +182,18 @@ def cbs(problem: Any, *, time_limit_s: float = 10.0, node_limit: int = 20_000,
             p = _Plan(r.found, {x: r.path} if r.found else {}, r.path.arrival if r.found else 0, r.reason,
                       r.message, r.n_expanded, r)
         else:
+            # a meta-agent's plan depends on its members' constraints only (the others' paths break ties):
+            # the same constraints met again in another node reuse it
+            key = (members, tuple(_constraints_key(constraints.get(m)) for m in members))
+            p = joint_plans.get(key)
+            if p is not None:
+                stats["joint_reused"] += 1
+                return p
             j = joint_astar(problem, members, reservations=static, constraints=constraints, avoid=avoid,
                             max_expansions=joint_expansions, deadline=deadline)
             p = _Plan(j.found, j.paths, j.cost, j.reason, j.message, j.n_expanded, j)
+            if j.found or j.reason != "limit":
+                joint_plans[key] = p
         stats["expanded"] += p.expanded
         if not p.found and p.reason == "limit":
             stats["pruned_by_limit"] += 1
@@ -331,6 +341,13 @@ def _replan(problem: Any, node: _Node, x: int, t: int, members: tuple, avoid: di
     if members not in avoid:
         avoid[members] = AvoidanceTable(problem, [p for y, p in node.paths.items() if y not in members])
     return cons, plan(members, {**node.constraints, x: cons}, avoid[members])
+
+
+def _constraints_key(cons: Constraints | None) -> tuple:
+    """A hashable form of one agent's constraints (equal constraints, equal keys)."""
+    if cons is None or (not cons.forbidden and cons.goal_wait_until < 0):
+        return ()
+    return (cons.goal_wait_until, tuple(sorted((t, tuple(sorted(v))) for t, v in cons.forbidden.items())))
 
 
 def _candidates(conflicts: list, k: int) -> list:

@@ -109,7 +109,7 @@ def joint_astar(problem: Any, agents: Sequence[int], *, reservations: Any = None
     members = list(agents)
     n = len(members)
     specs = [problem.agents[a] for a in members]
-    hs = [problem.heuristic(a) for a in members]
+    hs = [problem.heuristic_list(a) for a in members]
     for spec, h in zip(specs, hs):
         if h[spec.start] >= UNREACHABLE:
             return JointResult(False, reason="unreachable",
@@ -150,7 +150,7 @@ def joint_astar(problem: Any, agents: Sequence[int], *, reservations: Any = None
             out = []
             if blocking is None or blocking(seg, t) is None:
                 nxt = act.dst if k + 1 == act.ticks else (act, k + 1)
-                out.append((nxt, seg, 1, act.ticks - k - 1 + int(h[act.dst]), count(seg, t) if count else 0, None))
+                out.append((nxt, seg, 1, act.ticks - k - 1 + h[act.dst], count(seg, t) if count else 0, None))
         else:
             out = []
             spec = specs[i]
@@ -168,68 +168,122 @@ def joint_astar(problem: Any, agents: Sequence[int], *, reservations: Any = None
                 if h2 >= UNREACHABLE:
                     continue
                 nxt = act.dst if act.ticks == 1 else (act, 1)
-                out.append((nxt, seg, 1, act.ticks - 1 + int(h2), count(seg, t) if count else 0, act))
+                out.append((nxt, seg, 1, act.ticks - 1 + h2, count(seg, t) if count else 0, act))
         memo[key] = out
         return out
 
-    def joint_moves(places: tuple, t: int) -> list:
-        """Every conflict-free combination of the members' options: (places, cost, h, count, what starts)."""
-        per = [options(i, places[i], t) for i in range(n)]
-        if n == 2:  # the usual meta-agent, unrolled
-            out = []
-            for a in per[0]:
-                sa = a[1]
-                for b in per[1]:
-                    if not conflict(sa, b[1]):
-                        out.append(((a[0], b[0]), a[2] + b[2], a[3] + b[3], a[4] + b[4], (a[5], b[5])))
-            return out
-        partial = [((), (), 0, 0, 0, ())]  # (places, segments, cost, h, count, what starts)
-        for opts in per:
-            grown = []
-            for pl, segs, cost, h, cnt, what in partial:
-                for o in opts:
-                    seg = o[1]
-                    if any(conflict(seg, prev) for prev in segs):
-                        continue
-                    grown.append((pl + (o[0],), segs + (seg,), cost + o[2], h + o[3], cnt + o[4], what + (o[5],)))
-            partial = grown
-        return [(pl, cost, h, cnt, what) for pl, _segs, cost, h, cnt, what in partial]
+    boxes: dict = {}
+    reaches: dict = {}
+    margin = tuple(m - 1e-9 for m in problem.rule.margin)
+
+    def seg_box(seg: Any) -> tuple:
+        b = boxes.get(seg.uid)
+        if b is None:
+            b = boxes[seg.uid] = seg.box()
+        return b
+
+    def reach(i: int, place: Any, t: int) -> tuple:
+        """The box that holds every segment of agent i's options during tick t."""
+        key = (i, place, t if t < t_cap else t_cap)
+        r = reaches.get(key)
+        if r is None:
+            bs = [seg_box(o[1]) for o in options(i, place, t)]
+            r = reaches[key] = (tuple(min(b[0][ax] for b in bs) for ax in range(3)),
+                                tuple(max(b[1][ax] for b in bs) for ax in range(3)))
+        return r
+
+    def apart(box: tuple, lo: tuple, hi: tuple) -> bool:
+        """Whether a segment's box is at least the rule's margin from the box (lo, hi) along some axis
+        (then no segment inside that box conflicts with it; the broad phase of ``conflicts_between``)."""
+        blo, bhi = box
+        for ax in range(3):
+            if blo[ax] - hi[ax] >= margin[ax] or lo[ax] - bhi[ax] >= margin[ax]:
+                return True
+        return False
+
+    def hplace(i: int, place: Any) -> int:
+        """Agent i's heuristic where it is: 0 when done, the rest of a running action plus the distance after."""
+        if place == _DONE:
+            return 0
+        if isinstance(place, tuple):
+            act, k = place
+            return act.ticks - k + hs[i][act.dst]
+        return hs[i][place]
+
+    def grow(i: int, places: tuple, segs: tuple, starts: tuple, g: int, c: int, hh: int, t: int,
+             pkey: tuple) -> None:
+        """Choose agent i's option for tick t (operator decomposition); push what comes of it."""
+        opts = options(i, places[i], t)
+        h_before = hplace(i, places[i])
+        last = i + 1 == n
+        if segs:  # the broad phase: only the members chosen before whose segment comes near any option
+            lo, hi = reach(i, places[i], t)
+            near = [prev for prev in segs if not apart(seg_box(prev), lo, hi)]
+        else:
+            near = ()
+        for o in opts:
+            seg = o[1]
+            if near and any(conflict(seg, prev) for prev in near):
+                continue
+            pl = places[:i] + (o[0],) + places[i + 1:]
+            g2, c2, h2 = g + o[2], c + o[4], hh - h_before + o[3]
+            what = starts + (o[5],)
+            if last:  # a whole tick chosen: a joint state at t + 1
+                t2 = t + 1
+                key2 = (pl, t2 if t2 < t_cap else t_cap)
+                if key2 in closed:
+                    continue
+                old = best.get(key2)
+                if old is not None and old <= (g2, c2):
+                    continue
+                best[key2] = (g2, c2)
+                parent[key2] = (pkey, t, what)
+                push(g2 + h2, c2, h2, g2, 0, pl, t2, None, (), ())
+            else:
+                n_next = len(options(i + 1, pl[i + 1], t))
+                if n_next == 0:
+                    continue
+                if n_next == 1:  # nothing to choose for the next agent: go on at once
+                    grow(i + 1, pl, segs + (seg,), what, g2, c2, h2, t, pkey)
+                    continue
+                push(g2 + h2, c2, h2, g2, i + 1, pl, t, pkey, segs + (seg,), what)
+
+    seq = 0
+
+    def push(f: int, c: int, h: int, g: int, i: int, places: tuple, t: int, pkey: Any, segs: tuple,
+             starts: tuple) -> None:
+        nonlocal seq
+        seq += 1
+        heapq.heappush(open_heap, (f, c, h, seq, g, i, places, t, pkey, segs, starts))
 
     start = tuple(s.start for s in specs)
-    h0 = sum(int(h[s.start]) for h, s in zip(hs, specs))
-    open_heap = [(h0, 0, h0, 0, 0, start, 0)]
+    h0 = sum(hs[i][s.start] for i, s in enumerate(specs))
+    # open entries (f, count, h, seq, g, next agent to choose, places, tick, parent state, segments, starts):
+    # a joint state when the next agent is 0, else a tick chosen for the first agents only
+    open_heap = [(h0, 0, h0, 0, 0, 0, start, 0, None, (), ())]
     best: dict = {(start, 0): (0, 0)}
     parent: dict = {(start, 0): None}
     closed: set = set()
-    seq = expanded = 0
+    expanded = popped = 0
     while open_heap:
-        _f, c, _h, _s, g, places, t = heapq.heappop(open_heap)
-        key = (places, t if t < t_cap else t_cap)
-        if key in closed:
-            continue
-        closed.add(key)
-        expanded += 1
-        if all(p == _DONE for p in places):
-            paths = _walk_back(members, parent, key, parked)
-            return JointResult(True, paths, g, n_expanded=expanded)
-        if expanded >= max_expansions or (deadline is not None and expanded % 64 == 0
+        _f, c, hh, _s, g, i, places, t, pkey, segs, starts = heapq.heappop(open_heap)
+        popped += 1
+        if i == 0:
+            key = (places, t if t < t_cap else t_cap)
+            if key in closed:
+                continue
+            closed.add(key)
+            expanded += 1
+            if all(p == _DONE for p in places):
+                paths = _walk_back(members, parent, key, parked)
+                return JointResult(True, paths, g, n_expanded=expanded)
+            pkey = key
+        if expanded >= max_expansions or (deadline is not None and popped % 64 == 0
                                           and time.perf_counter() > deadline):
             return JointResult(False, reason="limit", n_expanded=expanded,
                                message=f"agents {[s.name for s in specs]}: the joint space-time search stopped "
                                f"after {expanded} states")
-        t2 = t + 1
-        for nxt, cost, h2, cnt, starts in joint_moves(places, t):
-            key2 = (nxt, t2 if t2 < t_cap else t_cap)
-            if key2 in closed:
-                continue
-            g2, c2 = g + cost, c + cnt
-            old = best.get(key2)
-            if old is not None and old <= (g2, c2):
-                continue
-            best[key2] = (g2, c2)
-            parent[key2] = (key, t, starts)
-            seq += 1
-            heapq.heappush(open_heap, (g2 + h2, c2, h2, seq, g2, nxt, t2))
+        grow(i, places, segs, starts, g, c, hh, t, pkey)
     return JointResult(False, reason="blocked", n_expanded=expanded,
                        message=f"agents {[s.name for s in specs]}: no joint timed path to their goals is left")
 
