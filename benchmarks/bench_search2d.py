@@ -22,6 +22,8 @@ versions printed by the run):
 name          what is called (built once per map, not timed)   diagonal moves (8-connected)
 ============  ===============================================  ====================================
 ours          ``uavplan.search.kernel.grid.grid_astar``         sqrt 2, no corner cutting
+ours JPS      ``uavplan.search.JumpPointGrid(map).route``       sqrt 2, no corner cutting
+              (jump point search, 8-connected only)             (another route, the same length)
 C++ heap      ``benchmarks/cpp/grid_astar.cpp``, binary heap    ours, written in C++ (same expansions)
 C++ bucket    the same with the bucket queue (4-connected)      (4-connected only)
 pyastar2d     ``astar_path(weights, allow_diagonal=True)``      **cost 1**, cuts corners
@@ -90,6 +92,7 @@ import numpy as np
 
 from uavplan.data import shared_path
 from uavplan.search.kernel.grid import grid_astar
+from uavplan.search.kernel.jps import JumpPointGrid
 from uavplan.world import load_map, load_scen
 
 MAPS = {  # name: folder under hog2/maps and hog2/scenarios
@@ -131,6 +134,14 @@ def octile_length(path) -> float:
 
 def run_ours(blocked, aux, s, t, c):
     return grid_astar(blocked, s, t, c).cost
+
+
+def build_jps(blocked, c):
+    return JumpPointGrid(blocked)
+
+
+def run_jps(blocked, grid, s, t, c):
+    return grid.route(s, t).cost
 
 
 def build_pyastar2d(blocked, c):
@@ -228,10 +239,12 @@ class Peer:
     slow: bool = False  # only --slow-problems of the problems
     same_for_both: bool = False  # its structure does not depend on the connectivity
     version: str = ""
+    connectivity: tuple = (4, 8)  # the connectivities it can search
 
 
 PEERS = [
     Peer("ours", run_ours, version="uavplan"),
+    Peer("ours JPS", run_jps, build_jps, version="uavplan", connectivity=(8,)),
     Peer("pyastar2d", run_pyastar2d, build_pyastar2d, cuts_corners=True, same_for_both=True, version="pyastar2d"),
     Peer("tcod", run_tcod, build_tcod, cuts_corners=True, version="tcod"),
     Peer("skimage", run_skimage, build_skimage, cuts_corners=True, slow=True, version="scikit-image"),
@@ -252,7 +265,8 @@ def time_peers(case: Case, c: int, chosen: dict) -> dict:
     (in an order rotated per problem), so that the changing load of a shared machine falls on
     all of them alike. ``chosen`` maps a peer's name to the problem indices it routes."""
     out, aux = {}, {}
-    for peer in PEERS:
+    peers = [p for p in PEERS if c in p.connectivity]
+    for peer in peers:
         key = (peer.name, None if peer.same_for_both else c)
         if key not in case.built:
             case.built.pop((peer.name, 4 if c == 8 else 8), None)  # the other connectivity's
@@ -262,13 +276,15 @@ def time_peers(case: Case, c: int, chosen: dict) -> dict:
         aux[peer.name], seconds = case.built[key]
         out[peer.name] = Timing(build=seconds)
     s0, t0_ = case.problems[0][:2]
-    grid_astar(case.blocked, s0, t0_, c)  # the kernel loaded (numba cache) before timing
+    for peer in peers:  # our compiled kernels loaded (numba cache, or compiled) before timing
+        if peer.version == "uavplan":
+            peer.run(case.blocked, aux[peer.name], s0, t0_, c)
     gc.collect()
     gc.disable()
     try:
         for i, (s, t, _published) in enumerate(case.problems):
-            k = i % len(PEERS)
-            for peer in PEERS[k:] + PEERS[:k]:
+            k = i % len(peers)
+            for peer in peers[k:] + peers[:k]:
                 if i not in chosen[peer.name]:
                     continue
                 t0 = time.perf_counter()
@@ -300,9 +316,10 @@ def bench_map(case: Case, c: int, n_slow: int, rows: list) -> None:
     slow_idx = np.linspace(0, len(problems) - 1, min(n_slow, len(problems))).round().astype(int).tolist()
     slow_idx = sorted(set(slow_idx))
     everything = list(range(len(problems)))
-    chosen = {p.name: (slow_idx if p.slow else everything) for p in PEERS}
+    peers = [p for p in PEERS if c in p.connectivity]
+    chosen = {p.name: (slow_idx if p.slow else everything) for p in peers}
     timings = time_peers(case, c, {name: set(idx) for name, idx in chosen.items()})
-    results = {p.name: (timings[p.name], chosen[p.name]) for p in PEERS}
+    results = {p.name: (timings[p.name], chosen[p.name]) for p in peers}
     # the C++ reference: heap (8 and 4), bucket (4, the kernel's queue there)
     for queue in ("heap",) + (("bucket",) if c == 4 else ()):
         out = cpp.run(case.blocked, [(s, t) for s, t, _ in problems], c, queue)
@@ -377,7 +394,7 @@ def main(argv=None) -> int:
         for c in args.connectivity:
             bench_map(case, c, n_slow, rows)
 
-    names = list(dict.fromkeys(r[2] for r in rows if not r[2].startswith("ours")))
+    names = list(dict.fromkeys(r[2] for r in rows if r[2] != "ours"))
     print("\nSummary: ours median per problem [ms], and each peer's median time as a multiple of ours "
           "(* cuts corners or counts diagonals as 1, so another length; ! a length differs from the reference)\n")
     print("| map | conn | ours [ms] | " + " | ".join(names) + " |")
@@ -388,7 +405,7 @@ def main(argv=None) -> int:
             cells = []
             for peer in names:
                 r = mine.get(peer)
-                cells.append("–" if r is None else f"{r[5]:.1f}{r[7]}" + ("" if r[6] or r[7] else " !"))
+                cells.append("–" if r is None else f"{r[5]:.2f}{r[7]}" + ("" if r[6] or r[7] else " !"))
             print(f"| {name} | {c} | {mine['ours'][4] * 1e3:.2f} | " + " | ".join(cells) + " |")
     print(f"\nload average at the end {os.getloadavg()[0]:.2f} (2 cores, shared with other work: one run, noisy)")
     return 0
