@@ -33,11 +33,22 @@ the search starts again from a new root with the groups as they are now. A joint
 that stops at its limit leaves the two groups apart for good; one that runs out of states
 at the root proves that the group cannot reach its goals at all, and CBS stops there.
 
+What keeps the meta-agents cheap: the joint search chooses its members' moves one at a
+time (operator decomposition, see :mod:`~uavplan.fleet.spacetime.joint`), and a group's plan
+is kept by the constraints of its members, so when another node (or a later node of
+the same tree) asks for the same group under the same constraints, the plan found before
+is reused instead of searched again. The low level's avoidance table is built once per
+node from every path, and each group's view leaves that group's paths out (exactly the
+counts of a table of the others).
+
 Why the answer stays optimal: for *any* partition of the agents into groups, the argument
 above holds group by group. A node's cost is the sum of its groups' least costs under the
 node's constraints, and every conflict-free solution that keeps the node's constraints
 restricts to a plan of each group that keeps them, so the cost is a lower bound on every
-solution below the node. A conflict is only ever between agents of two different groups
+solution below the node. (A group's least cost depends only on its members' constraints
+and the agents parked for good, the same for the whole run; the other agents' paths only
+break ties among least-cost plans. So a plan reused for equal constraints is least too.)
+A conflict is only ever between agents of two different groups
 (a joint plan has none inside), and every conflict-free solution avoids one of its two
 actions, so the two children keep every solution of their parent. A restart begins a new
 tree whose root keeps every solution of the problem, and the plans found before it stay
@@ -339,7 +350,9 @@ def _replan(problem: Any, node: _Node, x: int, t: int, members: tuple, avoid: di
     t0, act, _seg = node.paths[x].at(t)
     cons = node.constraints.get(x, _NO_CONSTRAINTS).adding(t0, act, problem.agents[x].goal)
     if members not in avoid:
-        avoid[members] = AvoidanceTable(problem, [p for y, p in node.paths.items() if y not in members])
+        if None not in avoid:  # every agent's path, once per node; each group's table leaves its own out
+            avoid[None] = AvoidanceTable(problem, list(node.paths.values()))
+        avoid[members] = avoid[None].excluding([node.paths[m] for m in members])
     return cons, plan(members, {**node.constraints, x: cons}, avoid[members])
 
 

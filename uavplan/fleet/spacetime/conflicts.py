@@ -206,6 +206,8 @@ class AvoidanceTable:
     """
 
     def __init__(self, problem: Any, paths: Sequence[Any], near: bool = True) -> None:
+        self.problem, self.near = problem, near
+        self.arrivals = sorted(p.arrival for p in paths)
         self.horizon = max((p.arrival for p in paths), default=0)
         self.n_cells = n_cells = int(np.prod(problem.shape))
         size = (self.horizon + 1) * n_cells
@@ -220,6 +222,38 @@ class AvoidanceTable:
 
     def count(self, seg: Any, t: int) -> int:
         return self._counts[(t if t < self.horizon else self.horizon) * self.n_cells + seg.cells[-1]]
+
+    def excluding(self, paths: Sequence[Any]) -> AvoidanceWithout:
+        """The same counts without ``paths`` (some of the table's own): what a table of the others would count."""
+        return AvoidanceWithout(self, paths)
+
+
+class AvoidanceWithout:
+    """An :class:`AvoidanceTable` less a few of its paths, without a new table (CBS: every group but one).
+
+    Counts, and the ``horizon`` (the latest arrival of the paths left), equal those of a table
+    built from the paths left alone: their parked segments are counted up to the whole table's
+    horizon, and the paths taken out are subtracted cell by cell.
+    """
+
+    def __init__(self, table: AvoidanceTable, paths: Sequence[Any]) -> None:
+        left = list(table.arrivals)
+        for p in paths:
+            left.remove(p.arrival)
+        self.horizon = max(left, default=0)
+        self.n_cells = n_cells = table.n_cells
+        self._counts = table._counts
+        own: dict[int, int] = {}
+        for p in paths:
+            ticks, cells = _registrations(table.problem, p, table.horizon, table.near)
+            for k in (ticks * n_cells + cells).tolist():
+                own[k] = own.get(k, 0) + 1
+        self._own = own
+
+    def count(self, seg: Any, t: int) -> int:
+        k = (t if t < self.horizon else self.horizon) * self.n_cells + seg.cells[-1]
+        own = self._own.get(k)
+        return self._counts[k] - own if own else self._counts[k]
 
 
 def _registrations(problem: Any, path: Any, horizon: int, near: bool = True) -> tuple[np.ndarray, np.ndarray]:

@@ -24,6 +24,21 @@ done taken off the open list is optimal. After the last tick at which anything i
 reserved or constrained, states are merged by the agents' places alone (the world no
 longer changes), so the search space is finite.
 
+Operator decomposition (Standley 2010, *Finding optimal solutions to cooperative
+pathfinding problems*): a tick is chosen one member at a time, each choice an entry of the
+open list of its own (the members chosen so far at their new places with their tick's
+segments, the others where they were), so a joint state does not generate every
+combination of its members' actions at once, only those whose first choices stay cheap.
+Each choice costs what that member's tick costs and changes only its own term of the
+heuristic, by at most that cost, so the heuristic stays consistent over the intermediate
+entries too; only whole joint states are merged and closed, and the first joint state
+taken off the list is still reached at its least cost. A member's option is checked
+against the earlier members' segments only when the box of all its options comes within
+the rule's margin of them (the broad phase of
+:func:`~uavplan.fleet.spacetime.conflicts.conflicts_between`, which no conflict escapes).
+Among entries of equal ``f``, the one with the smaller heuristic (further on) is taken
+first, then the one meeting the other agents less (``avoid``).
+
 Examples
 --------
 Two agents swapping ends of a corridor with one side pocket: one must step aside.
@@ -254,7 +269,7 @@ def joint_astar(problem: Any, agents: Sequence[int], *, reservations: Any = None
              starts: tuple) -> None:
         nonlocal seq
         seq += 1
-        heapq.heappush(open_heap, (f, c, h, seq, g, i, places, t, pkey, segs, starts))
+        heapq.heappush(open_heap, (f, h, c, seq, g, i, places, t, pkey, segs, starts))
 
     start = tuple(s.start for s in specs)
     h0 = sum(hs[i][s.start] for i, s in enumerate(specs))
@@ -266,7 +281,7 @@ def joint_astar(problem: Any, agents: Sequence[int], *, reservations: Any = None
     closed: set = set()
     expanded = popped = 0
     while open_heap:
-        _f, c, hh, _s, g, i, places, t, pkey, segs, starts = heapq.heappop(open_heap)
+        _f, hh, c, _s, g, i, places, t, pkey, segs, starts = heapq.heappop(open_heap)
         popped += 1
         if i == 0:
             key = (places, t if t < t_cap else t_cap)
