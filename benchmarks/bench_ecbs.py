@@ -160,7 +160,7 @@ def main() -> None:
     print(f"\n## ECBS({args.w:g}) on larger fleets, {args.ecbs_scenarios} scenarios a density\n")
     print("| drones | density | success | mean [s] | max [s] | all pass check_fleet |")
     print("|---|---|---|---|---|---|")
-    for n in (int(x) for x in args.drones.split(",")):
+    for n in (int(x) for x in args.drones.split(",") if x):
         rows = run_ecbs(densities, n, args.ecbs_scenarios, args.time_limit, args.w)
         for d in densities:
             e = [r for r in rows if r["density"] == d]
