@@ -613,7 +613,8 @@ class FleetSolution:
         Planning order of the agents (prioritized planning).
     stats : dict
         ``time_s``, ``expanded`` (low-level states), ``orders_tried``, ``nodes`` (CBS),
-        ``lower_bound`` (CBS), ``merges`` (CBS's meta-agents formed), ``pruned_by_limit``
+        ``lower_bound`` (CBS), ``merges`` (CBS's meta-agents formed), ``joint_reused``
+        (CBS's meta-agent plans reused for equal constraints), ``pruned_by_limit``
         (CBS's children dropped because a low-level search stopped at its limit) ...
     """
 
