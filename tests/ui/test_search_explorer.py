@@ -381,6 +381,30 @@ def test_theta_star_runs_beside_a_star_on_grids_and_is_refused_on_roadmaps():
         SearchExplorer(g, "A", "B", ["theta"], pos={"A": (0, 0), "B": (1, 0)}, view3d="static")
 
 
+def test_jump_point_search_runs_on_8_connected_grids_and_says_why_not_with_4_moves():
+    from uavplan.errors import InvalidInputError
+
+    ex = make(algorithms=("astar", "jps"), connectivity=8)
+    ex.to_end()
+    blocked = blocked_of(THESIS)
+    _states, route, _tree = shown(ex, "jps")
+    assert route[0] == (0, 0) and route[-1] == (9, 9)
+    # jump points joined by straight or diagonal runs of free cells, as long as A*'s least route
+    length = 0.0
+    for p, q in zip(route, route[1:]):
+        dr, dc = q[0] - p[0], q[1] - p[1]
+        n = max(abs(dr), abs(dc))
+        assert dr in (0, n, -n) and dc in (0, n, -n)
+        assert all(not blocked[p[0] + k * np.sign(dr), p[1] + k * np.sign(dc)] for k in range(n + 1))
+        length += n * (2 ** 0.5 if dr and dc else 1.0)
+    assert length == pytest.approx(ex.counters("astar")["route_cost"])
+    assert ex.counters("jps")["expanded"] < ex.counters("astar")["expanded"]
+    ex.set_connectivity(4)
+    assert "8-connected" in ex.panels["jps"].status.value and "astar" not in ex.errors
+    with pytest.raises(InvalidInputError, match="unknown algorithm 'jps'"):
+        SearchExplorer(np.zeros((3, 3, 2), bool), (0, 0, 0), (2, 2, 1), ["jps"], view3d="static")
+
+
 def test_go_to_moves_every_search_to_step_k_like_the_other_explorers_and_refuses_a_bad_step():
     from uavplan.errors import InvalidInputError
 

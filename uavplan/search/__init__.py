@@ -14,12 +14,14 @@ Public names: :func:`grassfire`, :func:`dijkstra`, :func:`astar` (reference, any
 :func:`inadmissible_nodes`, :func:`exact_costs_to` (is a heuristic admissible?);
 :class:`SearchResult`, :class:`TraceEvent`; :func:`line_of_sight` (exact, between cell centres
 of a 2D or 3D occupancy array, :data:`CORNER_RULES`); :func:`theta_star`, :func:`lazy_theta_star`
-(any-angle routes on occupancy grids, :data:`ANY_ANGLE`).
+(any-angle routes on occupancy grids, :data:`ANY_ANGLE`); :func:`jump_point_search` (readable,
+traced jump point search, :data:`JUMP_POINT`).
 
 For teaching, :func:`run_search` runs any of :data:`ALGORITHMS` (grassfire, bfs, dfs, greedy,
 dijkstra, astar, weighted_astar, bidirectional; on occupancy grids also :data:`ANY_ANGLE`'s theta
-and lazy_theta) with one event trace, and :func:`replay` turns its result into a :class:`Replay`
-whose ``at(k)`` is the :class:`Snapshot` after ``k`` expansions.
+and lazy_theta, and on 8-connected 2D grids :data:`JUMP_POINT`'s jps) with one event trace, and
+:func:`replay` turns its result into a :class:`Replay` whose ``at(k)`` is the :class:`Snapshot` after
+``k`` expansions.
 
 >>> import numpy as np
 >>> from uavplan.search import astar
@@ -45,6 +47,7 @@ from uavplan.search.heuristics import (
     scaled,
     zero,
 )
+from uavplan.search.jump_point import JUMP_POINT, jump_point_search
 from uavplan.search.kernel.grid import grid_astar, grid_dijkstra
 from uavplan.search.kernel.jps import JumpPointGrid, grid_jps
 from uavplan.search.line_of_sight import CORNER_RULES, line_of_sight
@@ -54,9 +57,8 @@ from uavplan.search.teaching import ALGORITHMS, run_search
 from uavplan.search.theta import ANY_ANGLE, lazy_theta_star, theta_star
 
 __all__ = [
-    "ADMISSIBLE_ON", "ALGORITHMS", "ANY_ANGLE", "CORNER_RULES", "HEURISTICS", "JumpPointGrid", "Replay", "SearchResult",
-    "Snapshot", "TraceEvent", "admissible_on", "astar", "chebyshev", "dijkstra", "euclidean", "exact_costs_to",
-    "grassfire", "grid_astar", "grid_dijkstra", "grid_jps", "inadmissible_nodes", "lazy_theta_star", "line_of_sight",
-    "manhattan", "octile",
-    "replay", "run_search", "scaled", "theta_star", "zero",
+    "ADMISSIBLE_ON", "ALGORITHMS", "ANY_ANGLE", "CORNER_RULES", "HEURISTICS", "JUMP_POINT", "JumpPointGrid", "Replay",
+    "SearchResult", "Snapshot", "TraceEvent", "admissible_on", "astar", "chebyshev", "dijkstra", "euclidean",
+    "exact_costs_to", "grassfire", "grid_astar", "grid_dijkstra", "grid_jps", "inadmissible_nodes", "jump_point_search",
+    "lazy_theta_star", "line_of_sight", "manhattan", "octile", "replay", "run_search", "scaled", "theta_star", "zero",
 ]

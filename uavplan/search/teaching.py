@@ -33,7 +33,9 @@ bidirectional      two Dijkstra searches, from the start (``"forward"``) and fro
 
 On a :class:`~uavplan.world.GridGraph` it also runs the any-angle searches of
 :data:`~uavplan.search.theta.ANY_ANGLE` (``theta``, ``lazy_theta``: :mod:`uavplan.search.theta`),
-whose routes are turning points joined by segments in line of sight.
+whose routes are turning points joined by segments in line of sight, and on an 8-connected 2D one
+the jump point search of :data:`~uavplan.search.jump_point.JUMP_POINT` (``jps``:
+:mod:`uavplan.search.jump_point`), whose open list holds only the cells where a route may turn.
 """
 
 from __future__ import annotations
@@ -50,6 +52,7 @@ from uavplan.errors import InvalidInputError
 from uavplan.search.best_first import EPS, best_first
 from uavplan.search.graphs import as_graph, check_endpoints, check_weight, view, walk_back
 from uavplan.search.heuristics import Heuristic, node_position, resolve, reverse_neighbours, zero
+from uavplan.search.jump_point import JUMP_POINT, jump_point_search
 from uavplan.search.result import EXPAND, MEET, PUSH, STOPPED, UNREACHABLE, UPDATE, SearchResult, TraceEvent
 from uavplan.search.theta import ANY_ANGLE, theta_star
 
@@ -98,7 +101,8 @@ def run_search(graph: Any, start: Node, goal: Node, algorithm: str, heuristic: s
     algorithm : str
         A key of :data:`ALGORITHMS`, or on a :class:`~uavplan.world.GridGraph` one of
         :data:`~uavplan.search.theta.ANY_ANGLE` (``"theta"``, ``"lazy_theta"``; the
-        Euclidean heuristic, ``heuristic`` and ``weight`` unused).
+        Euclidean heuristic, ``heuristic`` and ``weight`` unused); on an 8-connected 2D one
+        ``"jps"`` (:data:`~uavplan.search.jump_point.JUMP_POINT`; the octile heuristic).
     heuristic : str or callable, optional
         For ``greedy``, ``astar`` and ``weighted_astar`` (the others ignore it and record
         ``h = 0``): a name of :data:`~uavplan.search.heuristics.HEURISTICS`, possibly scaled
@@ -140,8 +144,8 @@ def run_search(graph: Any, start: Node, goal: Node, algorithm: str, heuristic: s
     >>> r.reason, sorted(r.closed), sorted(r.open)
     ('stopped', [(0, 0), (0, 1)], [(0, 2), (1, 0), (1, 1)])
     """
-    if algorithm not in ALGORITHMS and algorithm not in ANY_ANGLE:
-        names = ", ".join([*ALGORITHMS, *ANY_ANGLE])
+    if algorithm not in ALGORITHMS and algorithm not in ANY_ANGLE and algorithm not in JUMP_POINT:
+        names = ", ".join([*ALGORITHMS, *ANY_ANGLE, *JUMP_POINT])
         raise InvalidInputError(f"unknown algorithm {algorithm!r}; choose one of {names}")
     w = _check_weight_factor(weight)
     limit = _check_limit(max_expansions)
@@ -151,6 +155,11 @@ def run_search(graph: Any, start: Node, goal: Node, algorithm: str, heuristic: s
             raise InvalidInputError(f"{algorithm} needs an occupancy grid (a GridGraph) for its line-of-sight tests, "
                                     f"got {type(graph).__name__}")
         return theta_star(graph, start, goal, lazy=algorithm == "lazy_theta", max_expansions=limit)
+    if algorithm in JUMP_POINT:
+        if not hasattr(graph, "blocked") or not hasattr(graph, "connectivity"):
+            raise InvalidInputError(f"{algorithm} needs an occupancy grid (an 8-connected GridGraph), "
+                                    f"got {type(graph).__name__}")
+        return jump_point_search(graph, start, goal, max_expansions=limit)
     h = _heuristic(graph, heuristic, start, goal) if algorithm in _INFORMED else zero
     if algorithm in ("dijkstra", "astar", "weighted_astar"):
         return best_first(graph, start, goal, h, algorithm, weight=w if algorithm == "weighted_astar" else 1.0,

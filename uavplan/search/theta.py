@@ -32,19 +32,17 @@ Theta*'s can be, in 3D, when a node falls back to a grid neighbour
 
 from __future__ import annotations
 
-import heapq
 import math
 from collections.abc import Sequence
-from itertools import count
 from typing import Any
 
 import numpy as np
 
 from uavplan.errors import InvalidInputError
-from uavplan.search.best_first import EPS
 from uavplan.search.graphs import walk_back
 from uavplan.search.line_of_sight import CORNER_RULES, as_3d, los_cells
-from uavplan.search.result import EXPAND, PUSH, STOPPED, UNREACHABLE, UPDATE, SearchResult, TraceEvent
+from uavplan.search.result import SearchResult
+from uavplan.search.traced_open_list import TracedOpenList
 from uavplan.world.grid_graph import GridGraph, step_cost
 
 Cell = tuple[int, ...]
@@ -135,34 +133,15 @@ def theta_star(occupancy: Any, start: Sequence[int], goal: Sequence[int], connec
                 if graph.is_free(other) and (w == 1.0 or los_cells(b3, cell, other, True)):
                     yield other, w
 
-    g: dict = {start: 0.0}
-    parent: dict = {start: start}
-    closed: set = set()
-    expanded: list = []
-    queued: list = [start]
-    trace: list = []
-    seq = count()
     h_start = math.dist(start, goal)
-    heap: list = [(h_start, h_start, next(seq), 0.0, start)]
-    if record:
-        trace.append(TraceEvent(PUSH, start, 0.0, h_start, start))
+    ol = TracedOpenList(start, h_start, record)
+    g, parent, closed = ol.g, ol.parent, ol.closed
 
-    def finish(**fields: Any) -> SearchResult:
-        open_set = frozenset(n for _f, _h, _s, g_n, n in heap if g_n == g[n] and n not in closed)
-        return SearchResult(expanded=expanded, queued=queued, distance=graph.distance_view(g), algorithm=algorithm,
-                            trace=tuple(trace), open=open_set, closed=frozenset(closed),
-                            extra={"los_checks": checks}, **fields)
-
-    while heap:
-        if max_expansions is not None and len(expanded) >= max_expansions:
-            if any(g_n == g[n] and n not in closed for _f, _h, _s, g_n, n in heap):
-                return finish(path=[], cost=math.inf, found=False, reason=STOPPED,
-                              message=f"the search stopped after {len(expanded)} expansions (max_expansions) "
-                              f"before reaching the goal {goal!r}")
-            break
-        _f, h_node, _s, g_node, node = heapq.heappop(heap)
-        if node in closed or g_node > g[node]:
+    while ol.heap and not ol.limit_reached(max_expansions):
+        popped = ol.pop()
+        if popped is None:
             continue  # stale
+        node, _g_node, h_node = popped
         if lazy and parent[node] != node and not los(parent[node], node):
             # the assumed segment is blocked: the best expanded grid neighbour becomes the parent
             best, via = math.inf, None
@@ -170,12 +149,10 @@ def theta_star(occupancy: Any, start: Sequence[int], goal: Sequence[int], connec
                 if other in closed and g[other] + w < best:
                     best, via = g[other] + w, other
             g[node], parent[node] = best, via
-        closed.add(node)
-        expanded.append(node)
-        if record:
-            trace.append(TraceEvent(EXPAND, node, g[node], h_node, parent[node]))
+        ol.close(node, h_node)
         if node == goal:
-            return finish(path=walk_back(parent, goal), cost=g[goal], found=True)
+            return ol.result(graph, algorithm, {"los_checks": checks}, path=walk_back(parent, goal), cost=g[goal],
+                             found=True)
         up = parent[node]
         for other, w in neighbours(node):
             if other in closed:
@@ -184,19 +161,8 @@ def theta_star(occupancy: Any, start: Sequence[int], goal: Sequence[int], connec
                 new_g, new_parent = g[up] + math.dist(up, other), up
             else:
                 new_g, new_parent = g[node] + w, node
-            if new_g < g.get(other, math.inf) - EPS * new_g:
-                known = other in g
-                if not known:
-                    queued.append(other)
-                g[other], parent[other] = new_g, new_parent
-                h_other = math.dist(other, goal)
-                heapq.heappush(heap, (new_g + h_other, h_other, next(seq), new_g, other))
-                if record:
-                    trace.append(TraceEvent(UPDATE if known else PUSH, other, new_g, h_other, new_parent))
-
-    return finish(path=[], cost=math.inf, found=False, reason=UNREACHABLE,
-                  message=f"the goal {goal!r} cannot be reached from the start {start!r}: "
-                  f"the search exhausted the {len(expanded)} cells reachable from the start")
+            ol.offer(other, new_g, math.dist(other, goal), new_parent)
+    return ol.stopped_or_exhausted(graph, algorithm, start, goal, "cells", {"los_checks": checks})
 
 
 def lazy_theta_star(occupancy: Any, start: Sequence[int], goal: Sequence[int], connectivity: int | None = None,

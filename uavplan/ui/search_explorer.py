@@ -802,13 +802,17 @@ def _counters_html(c: dict) -> str:
 
 def _known(world: Any) -> dict[str, str]:
     """The algorithms the explorer can run on ``world``: every one of :data:`uavplan.search.ALGORITHMS`,
-    and on occupancy grids and voxel rooms (``None``: any world) the any-angle ones of
-    :data:`uavplan.search.ANY_ANGLE` (Theta*, Lazy Theta*: their line of sight needs the cells)."""
-    from uavplan.search import ALGORITHMS, ANY_ANGLE
+    on occupancy grids and voxel rooms (``None``: any world) the any-angle ones of
+    :data:`uavplan.search.ANY_ANGLE` (Theta*, Lazy Theta*: their line of sight needs the cells), and
+    on 2D grids the jump point search of :data:`uavplan.search.JUMP_POINT` (with 8 moves; with 4 its
+    panel says so)."""
+    from uavplan.search import ALGORITHMS, ANY_ANGLE, JUMP_POINT
 
     if world is not None and world.kind == "graph":
         return dict(ALGORITHMS)
-    return {**ALGORITHMS, **ANY_ANGLE}
+    if world is not None and world.kind == "voxel":
+        return {**ALGORITHMS, **ANY_ANGLE}
+    return {**ALGORITHMS, **ANY_ANGLE, **JUMP_POINT}
 
 
 def _check_algorithms(algorithms: Any, world: Any) -> list[str]:
