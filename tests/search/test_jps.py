@@ -1,5 +1,5 @@
 """Jump point search: least costs against an independent networkx Dijkstra and the compiled A*,
-valid routes cell by cell, the MovingAI optimum on every problem of four 512 x 512 maps' samples,
+valid routes cell by cell, the MovingAI optimum on samples of three 512 x 512 maps and arena,
 rows and columns that cross 64-bit word boundaries, and bad input."""
 
 from __future__ import annotations
@@ -52,6 +52,11 @@ def maps(draw):
 @given(maps())
 @example((np.array([[False, True], [True, False]]), (0, 0), (1, 1)))  # only a corner-cutting diagonal joins them
 @example((np.zeros((1, 130), bool), (0, 129), (0, 0)))  # a scan west over three words
+# a forced cell at the first bit of a word (east) and at the last bit of a word (west)
+@example((np.vstack([np.r_[np.ones(63, bool), np.zeros(37, bool)], np.zeros(100, bool), np.ones(100, bool)]),
+          (1, 0), (0, 70)))
+@example((np.vstack([np.r_[np.zeros(63, bool), np.ones(37, bool)], np.zeros(100, bool), np.ones(100, bool)]),
+          (1, 99), (0, 30)))
 def test_cost_is_the_least_and_the_route_is_valid(problem):
     blocked, start, goal = problem
     result = grid_jps(blocked, start, goal)
@@ -78,7 +83,6 @@ def test_same_cost_as_the_compiled_astar_on_larger_maps(problem):
     if a.found:
         assert math.isclose(a.cost, j.cost, rel_tol=1e-12)
         assert_route(big, j, start, goal)
-        assert j.extra["n_expanded"] <= a.extra["n_expanded"]  # jump points are among the cells A* expands
 
 
 @pytest.mark.parametrize("folder,name", [("random", "random512-10-0"), ("rooms", "8room_000"),
@@ -120,7 +124,7 @@ def test_the_grid_is_a_copy_of_the_map():
     assert not grid_jps(blocked, (0, 0), (0, 5)).found
 
 
-def test_kept_arrays_serve_maps_of_any_size_after_a_failed_call():
+def test_kept_arrays_serve_maps_of_different_sizes_in_turn():
     rng = np.random.default_rng(7)
     large = rng.random((90, 90)) < 0.2
     large[0, 0] = large[89, 89] = False

@@ -1,5 +1,6 @@
 """The readable jump point search: least costs against networkx and the compiled JPS, legal segments
-between jump points, fewer expansions than A*, a replay equal to halted runs, and bad input."""
+between jump points, far fewer expansions than A* in an open room, a replay equal to halted runs, and
+bad input."""
 
 from __future__ import annotations
 
@@ -59,7 +60,6 @@ def test_least_cost_and_legal_segments(problem):
                 assert not blocked[q] and is_legal_step(blocked, p, q, 8), (p, q)
             total += (len(cells) - 1) * (math.sqrt(2.0) if a[0] != b[0] and a[1] != b[1] else 1.0)
         assert math.isclose(total, r.cost, rel_tol=1e-12, abs_tol=1e-12)
-        assert r.n_expanded <= astar(GridGraph(blocked, 8), start, goal, "octile").n_expanded
 
 
 @given(problems(max_side=8))

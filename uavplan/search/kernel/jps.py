@@ -17,9 +17,12 @@ behind is blocked, so that no diagonal from the previous cell could have reached
 stops, and queues a *jump point*, only where such a route may turn: the goal; a cell reached
 straight that has a forced side; a cell reached diagonally from which one of its two straight
 scans finds a jump point. A route through any other cell of a scan and then sideways is never
-shorter than one that turned earlier, so passing those cells over loses no least cost. The
-tests check every cost against networkx's Dijkstra on random maps (also across the 64-bit word
-boundaries of the bit rows) and against the MovingAI optimum.
+shorter than one that turned earlier, so passing those cells over loses no least cost. (A jump
+point reached at the same cost from two parents keeps the first, and with it the first one's
+directions; that a canonical least-cost route runs through the kept parent is what the tests
+check, not something proved here.) The tests check every cost against networkx's Dijkstra on
+random maps (also across the 64-bit word boundaries of the bit rows) and against the MovingAI
+optimum.
 
 Costs are counted exactly as ``a`` straight and ``b`` diagonal steps, ``a + b sqrt 2`` [cells].
 
@@ -367,7 +370,7 @@ class _State:
 
 
 _kept = threading.local()
-REUSE_CELLS = 1 << 22  # maps up to this many cells keep their arrays between calls
+REUSE_CELLS = 1 << 20  # maps up to this many cells keep their arrays (24 bytes a cell) between calls
 
 
 class JumpPointGrid:
