@@ -30,7 +30,6 @@
 # boxes are drawn as text, not as the browser draws them.
 
 # %%
-import os
 import tempfile
 from pathlib import Path
 
@@ -40,8 +39,6 @@ import uavplan.data
 from uavplan.ui import ControlPad, DroneSetup, EnvironmentBuilder, FlightPanel, PlanView
 from uavplan.viz import architecture, save_figure, widgets
 from uavplan.world import Room
-
-FAST = os.environ.get("UAVPLAN_FAST") == "1"  # under test: the emulator runs faster, nothing else changes
 
 # %% [markdown]
 # ## The room, block by block (Fig. 48)
@@ -188,7 +185,7 @@ assert report.all_planned
 # lines as CSV or XLSX.
 
 # %%
-panel = FlightPanel(view, setup, mode="emulator", time_scale=50.0 if FAST else 10.0)
+panel = FlightPanel(view, setup, mode="emulator", time_scale=10.0)
 panel
 
 # %% [markdown]

@@ -128,15 +128,17 @@ def test_lock_step_with_a_barrier():
 def test_the_physics_is_the_same_at_any_time_scale():
     mission = ["takeoff", "speed 40", "forward 120", "ccw 45", "go 50 30 20 60", "land"]
     runs = {}
-    for ts in (5.0, 25.0):
+    for ts in (4.0, 8.0):
         with emulated_swarm(1, time_scale=ts, seed=3, keepalive=False) as (emu, swarm):
             swarm.connect()
             outcome = swarm.fly([mission])[emu.hosts[0]]
             truth = emu.truth(emu.hosts[0])
             runs[ts] = ([o.duration for o in outcome.outcomes], [truth[c][-1] for c in ("x", "y", "z", "yaw")])
-    (d1, p1), (d2, p2) = runs[5.0], runs[25.0]
-    assert p1 == pytest.approx(p2, abs=1e-9)
-    assert d1 == pytest.approx(d2, abs=0.35)  # emulated s; the wall-clock slack is scaled up 25x
+    (d1, p1), (d2, p2) = runs[4.0], runs[8.0]
+    assert p1 == pytest.approx(p2, abs=1e-9)  # the same end pose, exactly
+    # durations in emulated s: a pause of the machine of t wall-clock seconds adds 8 t at time scale 8,
+    # so 0.5 allows about 60 ms (a loaded 2-core machine compiling beside it paused a run at 25x by ~40 ms)
+    assert d1 == pytest.approx(d2, abs=0.5)
 
 
 # ------------------------------------------------------------------ faults
