@@ -242,67 +242,71 @@ def _search(blocked, rows, cols, rowbits, colbits, start, goal, straight, diagon
     size = 1
     n_expanded = 0
     while size > 0:
-        node = _heap_pop(heap, size)
-        size -= 1
-        if straight[node] < -1:
-            continue  # already closed (a stale entry)
-        a = straight[node]
-        b = diagonal[node]
-        straight[node] = -2 - a  # closed; the count is kept as -2 - a
-        n_expanded += 1
-        if node == goal:
-            straight[node] = a
-            return True, n_expanded, n_touched, heap
-        r, c = node // cols, node % cols
-        p = parent[node]
-        pr, pc = p // cols, p % cols
-        dr0 = _sign(r - pr)
-        dc0 = _sign(c - pc)
-        for k in range(8):
-            dr = _DIRECTIONS[k, 0]
-            dc = _DIRECTIONS[k, 1]
-            if node != start:  # prune: only the directions a canonical route may take from here
-                if dr0 != 0 and dc0 != 0:  # arrived diagonally: go on, or along its two parts
-                    if not ((dr == dr0 and dc == dc0) or (dr == dr0 and dc == 0) or (dr == 0 and dc == dc0)):
-                        continue
-                elif dr0 == 0:  # arrived horizontally: forward, or towards a forced side cell
-                    if dr != 0 and not (dc in (0, dc0) and _free(blocked, rows, cols, r + dr, c)
-                                        and not _free(blocked, rows, cols, r + dr, c - dc0)):
-                        continue
-                    if dr == 0 and dc != dc0:
-                        continue
-                else:  # arrived vertically
-                    if dc != 0 and not (dr in (0, dr0) and _free(blocked, rows, cols, r, c + dc)
-                                        and not _free(blocked, rows, cols, r - dr0, c + dc)):
-                        continue
-                    if dc == 0 and dr != dr0:
-                        continue
-            steps = _jump(blocked, rows, cols, rowbits, colbits, r, c, dr, dc, gr, gc)
-            if steps < 0:
-                continue
-            jr, jc = r + steps * dr, c + steps * dc
-            j = jr * cols + jc
-            if straight[j] < -1:
-                continue  # closed
-            na = a + (steps if dr == 0 or dc == 0 else 0)
-            nb = b + (steps if dr != 0 and dc != 0 else 0)
-            new_g = na + _SQRT2 * nb
-            if straight[j] >= 0:
-                if not new_g < straight[j] + _SQRT2 * diagonal[j] - 1e-9:
+        # Room for the eight pushes of an expansion is made here, outside the hot loop, which then
+        # never replaces the heap (a replaced array costs reference counting on every step).
+        if size + 8 > heap.shape[0]:
+            bigger = np.empty((2 * heap.shape[0], 3), np.float64)
+            bigger[:size] = heap[:size]
+            heap = bigger
+        room = heap.shape[0] - 8
+        while size > 0 and size <= room:
+            node = _heap_pop(heap, size)
+            size -= 1
+            if straight[node] < -1:
+                continue  # already closed (a stale entry)
+            a = straight[node]
+            b = diagonal[node]
+            straight[node] = -2 - a  # closed; the count is kept as -2 - a
+            n_expanded += 1
+            if node == goal:
+                straight[node] = a
+                return True, n_expanded, n_touched, heap
+            r, c = node // cols, node % cols
+            p = parent[node]
+            pr, pc = p // cols, p % cols
+            dr0 = _sign(r - pr)
+            dc0 = _sign(c - pc)
+            for k in range(8):
+                dr = _DIRECTIONS[k, 0]
+                dc = _DIRECTIONS[k, 1]
+                if node != start:  # prune: only the directions a canonical route may take from here
+                    if dr0 != 0 and dc0 != 0:  # arrived diagonally: go on, or along its two parts
+                        if not ((dr == dr0 and dc == dc0) or (dr == dr0 and dc == 0) or (dr == 0 and dc == dc0)):
+                            continue
+                    elif dr0 == 0:  # arrived horizontally: forward, or towards a forced side cell
+                        if dr != 0 and not (dc in (0, dc0) and _free(blocked, rows, cols, r + dr, c)
+                                            and not _free(blocked, rows, cols, r + dr, c - dc0)):
+                            continue
+                        if dr == 0 and dc != dc0:
+                            continue
+                    else:  # arrived vertically
+                        if dc != 0 and not (dr in (0, dr0) and _free(blocked, rows, cols, r, c + dc)
+                                            and not _free(blocked, rows, cols, r - dr0, c + dc)):
+                            continue
+                        if dc == 0 and dr != dr0:
+                            continue
+                steps = _jump(blocked, rows, cols, rowbits, colbits, r, c, dr, dc, gr, gc)
+                if steps < 0:
                     continue
-            else:
-                touched[n_touched] = j
-                n_touched += 1
-            straight[j] = na
-            diagonal[j] = nb
-            parent[j] = node
-            if size == heap.shape[0]:
-                bigger = np.empty((2 * heap.shape[0], 3), np.float64)
-                bigger[:size] = heap[:size]
-                heap = bigger
-            hj = _octile(jr, jc, gr, gc)
-            _heap_push(heap, size, new_g + hj, hj, j)
-            size += 1
+                jr, jc = r + steps * dr, c + steps * dc
+                j = jr * cols + jc
+                if straight[j] < -1:
+                    continue  # closed
+                na = a + (steps if dr == 0 or dc == 0 else 0)
+                nb = b + (steps if dr != 0 and dc != 0 else 0)
+                new_g = na + _SQRT2 * nb
+                if straight[j] >= 0:
+                    if not new_g < straight[j] + _SQRT2 * diagonal[j] - 1e-9:
+                        continue
+                else:
+                    touched[n_touched] = j
+                    n_touched += 1
+                straight[j] = na
+                diagonal[j] = nb
+                parent[j] = node
+                hj = _octile(jr, jc, gr, gc)
+                _heap_push(heap, size, new_g + hj, hj, j)
+                size += 1
     return False, n_expanded, n_touched, heap
 
 
