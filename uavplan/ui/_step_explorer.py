@@ -9,6 +9,7 @@ pyplot never sees) and saves animations and stills with :mod:`uavplan.viz.animat
 
 from __future__ import annotations
 
+import html
 import io
 import math
 import numbers
@@ -36,7 +37,8 @@ def parse_whole(text: Any, what: str, low: int, high: int) -> int:
 
 
 class _StepExplorer(Stepping, WidgetMixin):
-    """The base of :class:`SweepExplorer` and :class:`CBSExplorer` (see the module docstring)."""
+    """The base of :class:`SweepExplorer`, :class:`CBSExplorer` and :class:`SamplingExplorer` (see the module
+    docstring)."""
 
     css = "uavplan-step-explorer"
     layout = (1, 1)
@@ -111,6 +113,19 @@ class _StepExplorer(Stepping, WidgetMixin):
     # -- internals -----------------------------------------------------------------------------
     def _show_step(self) -> None:  # pragma: no cover - given by the subclasses
         raise NotImplementedError
+
+    def _counters_table(self, rows: list[tuple[str, str]]) -> str:
+        """Keep ``rows`` (name, value) as the step's counters and return them as an HTML table (each value
+        cell keyed by its name, ``data-key``)."""
+        self._counters = rows
+        body = "".join(f'<tr><th style="text-align:left;padding-right:8px">{html.escape(name)}</th>'
+                       f'<td data-key="{html.escape(name)}">{html.escape(value)}</td></tr>' for name, value in rows)
+        return f"<table>{body}</table>"
+
+    def _show_phase(self, title: str, detail: str) -> None:
+        """The phase label: ``title`` in bold over ``detail``."""
+        self.phase_label.value = (f"<b>{html.escape(title)}</b><br><span style='font-size:90%'>"
+                                  f"{html.escape(detail)}</span>")
 
     def _refresh(self) -> None:
         self._show_step()

@@ -168,10 +168,7 @@ class CBSExplorer(_StepExplorer):
                 ("constraints", str(len(node.constraints))), ("conflicts", str(len(step.conflicts))),
                 ("conflict", step.conflict.describe() if step.conflict is not None else "-"),
                 ("nodes made", str(sum(1 for _ in _made(self.steps, k))))]
-        self._counters = rows
-        body = "".join(f'<tr><th style="text-align:left;padding-right:8px">{html.escape(a)}</th>'
-                       f'<td data-key="{html.escape(a)}">{html.escape(b)}</td></tr>' for a, b in rows)
-        self.counters_box.value = f"<b>{html.escape(step.describe())}</b><table>{body}</table>"
+        self.counters_box.value = f"<b>{html.escape(step.describe())}</b>{self._counters_table(rows)}"
         kids = "".join(
             f'<li data-child="{c.node if c.node is not None else "none"}">{html.escape(str(c.constraint))}: '
             + (f"node {c.node}, cost {c.cost}" if c.node is not None else "no path") + "</li>"

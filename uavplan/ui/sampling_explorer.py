@@ -26,7 +26,6 @@ Examples
 
 from __future__ import annotations
 
-import html
 from collections.abc import Sequence
 from typing import Any
 
@@ -151,9 +150,5 @@ class SamplingExplorer(_StepExplorer):
         rows = [("nodes", str(snap.n_nodes)), ("links", str(len(snap.edges))), ("added", str(len(snap.added))),
                 ("rewired", str(len(snap.rewired))),
                 ("route length", f"{snap.route_cost:.4g}" if len(snap.route) else "-")]
-        self._counters = rows
-        self.phase_label.value = (f"<b>{html.escape(title)}</b><br><span style='font-size:90%'>"
-                                  f"{html.escape(detail)}</span>")
-        body = "".join(f'<tr><th style="text-align:left;padding-right:8px">{html.escape(name)}</th>'
-                       f'<td data-key="{html.escape(name)}">{html.escape(value)}</td></tr>' for name, value in rows)
-        self.counters_box.value = f"<table>{body}</table>"
+        self._show_phase(title, detail)
+        self.counters_box.value = self._counters_table(rows)

@@ -118,12 +118,8 @@ class SweepExplorer(_StepExplorer):
             title = f"search: step {n + 1} of {len(s.search_steps)}"
             rows = [("expanded", str(len(step.expanded))), ("open list", str(len(step.frontier))),
                     ("g", f"{step.g:.4g}"), ("route length", f"{step.g:.4g}" if step.route else "-")]
-        self._counters = rows
-        self.phase_label.value = (f"<b>{html.escape(title)}</b><br><span style='font-size:90%'>"
-                                  f"{html.escape(step.describe(unit))}</span>")
-        body = "".join(f'<tr><th style="text-align:left;padding-right:8px">{html.escape(name)}</th>'
-                       f'<td data-key="{html.escape(name)}">{html.escape(value)}</td></tr>' for name, value in rows)
-        self.counters_box.value = f"<table>{body}</table>"
+        self._show_phase(title, step.describe(unit))
+        self.counters_box.value = self._counters_table(rows)
         crossed = event.status if step.phase == "sweep" else ()
         items = "".join(f"<li>{html.escape(self._edge_name(r))}</li>" for r in reversed(crossed))
         self.status_box.value = (f"<b>status</b> (top to bottom)<ol>{items}</ol>" if step.phase == "sweep" else "")
