@@ -43,7 +43,7 @@ import numpy as np
 
 from uavplan.constraints import TELLO, FlightLimits, LayerBand, resolve_limits
 from uavplan.errors import InvalidInputError
-from uavplan.route.check import _check_inputs, _first_layer_at_or_above, _takeoff_layer
+from uavplan.route.check import _check_inputs, _end_layers, _pad_problems
 from uavplan.route.plan import (
     COLUMN_BLOCKED,
     NO_ROUTE,
@@ -213,13 +213,9 @@ def check_any_angle_route(route: Sequence[Sequence[int]], voxel_map: Any, limits
             return [f"point {n} {p} is outside the room {shape}"]
     problems = [f"point {n} {p} is occupied" for n, p in enumerate(route) if occ[p]]
     problems += [f"points {n} and {n + 1} are both {p}" for n, (p, q) in enumerate(zip(route, route[1:])) if p == q]
-    takeoff = _takeoff_layer(limits.takeoff_height_m, limits.min_move_m, v)
-    landing = _first_layer_at_or_above(limits.min_height_m, v)
+    takeoff, landing = _end_layers(limits, v)
+    problems += _pad_problems(route, start_cell, goal_cell)
     s, g = route[0], route[-1]
-    if start_cell is not None and tuple(start_cell) != s[:2]:
-        problems.append(f"the route starts over {s[:2]}, not over the start pad {tuple(start_cell)}")
-    if goal_cell is not None and tuple(goal_cell) != g[:2]:
-        problems.append(f"the route ends over {g[:2]}, not over the goal pad {tuple(goal_cell)}")
     if s[2] != 0 or route[1] != (s[0], s[1], takeoff):
         problems.append(f"the route must climb straight up from its start pad (layer 0) to layer {takeoff}, "
                         f"but goes {s} -> {route[1]}")

@@ -59,6 +59,25 @@ def _check_inputs(route: Sequence[Sequence[int]], voxel_map: Any, limits: Any,
     return resolve_limits(limits), occ, [tuple(int(c) for c in p) for p in route]
 
 
+def _end_layers(limits: Any, voxel_size: float) -> tuple[int, int]:
+    """The take-off layer and the landing layer (the lowest at or above the minimum height) of
+    ``limits`` in voxels of ``voxel_size`` [m], recomputed from the heights."""
+    return (_takeoff_layer(limits.takeoff_height_m, limits.min_move_m, voxel_size),
+            _first_layer_at_or_above(limits.min_height_m, voxel_size))
+
+
+def _pad_problems(route: Sequence[tuple], start_cell: Sequence[int] | None,
+                  goal_cell: Sequence[int] | None) -> list[str]:
+    """A route's first and last points against the start and goal pads (when given)."""
+    s, g = route[0], route[-1]
+    problems = []
+    if start_cell is not None and tuple(start_cell) != s[:2]:
+        problems.append(f"the route starts over {s[:2]}, not over the start pad {tuple(start_cell)}")
+    if goal_cell is not None and tuple(goal_cell) != g[:2]:
+        problems.append(f"the route ends over {g[:2]}, not over the goal pad {tuple(goal_cell)}")
+    return problems
+
+
 def check_route(route: Sequence[Sequence[int]], voxel_map: Any, limits: Any,
                 start_cell: Sequence[int] | None = None, goal_cell: Sequence[int] | None = None,
                 blocked: np.ndarray | None = None) -> list[str]:
@@ -102,13 +121,9 @@ def check_route(route: Sequence[Sequence[int]], voxel_map: Any, limits: Any,
                 if not free(corner):
                     problems.append(f"step {n} {a} -> {b} cuts the occupied voxel {corner}")
 
-    takeoff = _takeoff_layer(limits.takeoff_height_m, limits.min_move_m, v)
-    landing = _first_layer_at_or_above(limits.min_height_m, v)
+    takeoff, landing = _end_layers(limits, v)
+    problems += _pad_problems(route, start_cell, goal_cell)
     s, g = route[0], route[-1]
-    if start_cell is not None and tuple(start_cell) != s[:2]:
-        problems.append(f"the route starts over {s[:2]}, not over the start pad {tuple(start_cell)}")
-    if goal_cell is not None and tuple(goal_cell) != g[:2]:
-        problems.append(f"the route ends over {g[:2]}, not over the goal pad {tuple(goal_cell)}")
     if len(route) < takeoff + landing + 2:
         return [*problems, f"the route has {len(route)} voxels, too few to climb to layer {takeoff} and land "
                 f"from layer {landing}"]
