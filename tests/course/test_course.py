@@ -237,3 +237,46 @@ def test_bad_input_is_one_line_naming_the_file(course, tmp_path):
         (["course", "build", tmp_path / "out", "--only", "99"], ["99"]),
     ]:
         assert_clean_rejection(argv, names, leaves_no=[scores])
+
+
+def _kernels_that_die_at_start(monkeypatch, folder: Path, deaths: int) -> Path:
+    """Make the next ``deaths`` kernels started from this process die before their first reply.
+
+    A real kernel, really dying: an IPython start-up file (run by ipykernel before the kernel
+    answers ``kernel_info``) counts the starts in a file and exits the process while the count
+    is at most ``deaths``. Returns the count file.
+    """
+    startup = folder / "ipython" / "profile_default" / "startup"
+    startup.mkdir(parents=True)
+    starts = folder / "starts.txt"
+    (startup / "00-die.py").write_text(
+        "import os, pathlib\n"
+        f"starts = pathlib.Path({str(starts)!r})\n"
+        "with starts.open('a') as f:\n"
+        "    f.write('start\\n')\n"
+        f"if len(starts.read_text().splitlines()) <= {deaths}:\n"
+        "    os._exit(1)\n", encoding="utf-8")
+    monkeypatch.setenv("IPYTHONDIR", str(folder / "ipython"))
+    return starts
+
+
+def test_a_kernel_that_dies_at_start_is_started_again_and_the_grade_is_whole(course, tmp_path, monkeypatch):
+    from uavplan.course import grade_submissions
+
+    starts = _kernels_that_die_at_start(monkeypatch, tmp_path, deaths=2)
+    [result] = grade_submissions([course / "solutions" / "01_grassfire.ipynb"], course, jobs=1)
+    assert starts.read_text().splitlines() == ["start"] * 3  # two deaths, then the kernel that graded
+    assert result.error == ""
+    assert result.total == result.possible == sum(manifest_points(course, "01_grassfire").values())
+
+
+def test_a_kernel_that_never_starts_is_a_zero_that_says_why(course, tmp_path, monkeypatch):
+    from uavplan.course import grade_submissions
+    from uavplan.course.grade import KERNEL_STARTS
+
+    starts = _kernels_that_die_at_start(monkeypatch, tmp_path, deaths=99)
+    [result] = grade_submissions([course / "solutions" / "01_grassfire.ipynb"], course, jobs=1)
+    assert len(starts.read_text().splitlines()) == KERNEL_STARTS
+    assert result.error.startswith("RuntimeError: Kernel died before replying to kernel_info")
+    assert result.error.endswith(f"({KERNEL_STARTS} kernel starts)")
+    assert result.total == 0

@@ -103,19 +103,43 @@ def exercise_of(path: Path, manifest: dict) -> str:
                             f"(assignment name {name!r}; exercises {', '.join(manifest)})")
 
 
+#: How often a submission's kernel is started before its grade is 0 with the start's error.
+KERNEL_STARTS = 3
+#: What jupyter_client raises when a kernel dies or stays silent before it has run any cell.
+_KERNEL_START_FAILURES = ("Kernel died before replying to kernel_info", "Kernel didn't respond in")
+
+
+def kernel_failed_to_start(exc: BaseException) -> bool:
+    """Whether ``exc`` is a kernel that never came up (so no cell of the submission ran)."""
+    return isinstance(exc, RuntimeError) and str(exc).startswith(_KERNEL_START_FAILURES)
+
+
 def _grade_one(submission: str, exercise: str, zip_path: str) -> SubmissionResult:
-    """Grade one submission with otter; runs in a worker process (otter changes the working folder)."""
+    """Grade one submission with otter; runs in a worker process (otter changes the working folder).
+
+    A kernel that dies or stays silent before its first reply (a port taken by another process
+    between jupyter_client's choice and the kernel's bind; a machine too busy to start it in
+    time) is started again, up to :data:`KERNEL_STARTS` times: the submission's code had not run,
+    so it cannot be its fault, and a student never gets 0 for it. Any other failure is the grade.
+    """
     grade_submission = import_otter().api.grade_submission
-    result = SubmissionResult(submission, exercise)
     saved = os.environ.get(LOOPBACK_ONLY)
     os.environ[LOOPBACK_ONLY] = "1"  # the kernel inherits it: a submission never reaches a real drone
     try:
-        with warnings.catch_warnings():  # otter's own deprecation warnings are no part of a grade
-            warnings.simplefilter("ignore")
-            graded = grade_submission(submission, zip_path, quiet=True)
-    except Exception as exc:  # a notebook otter cannot run at all scores 0, with the reason
-        result.error = f"{type(exc).__name__}: {exc}"
-        return result
+        for attempt in range(1, KERNEL_STARTS + 1):
+            result = SubmissionResult(submission, exercise)
+            try:
+                with warnings.catch_warnings():  # otter's own deprecation warnings are no part of a grade
+                    warnings.simplefilter("ignore")
+                    graded = grade_submission(submission, zip_path, quiet=True)
+                break
+            except Exception as exc:  # a notebook otter cannot run at all scores 0, with the reason
+                result.error = f"{type(exc).__name__}: {exc}"
+                if not kernel_failed_to_start(exc):
+                    return result
+                result.error += f" ({attempt} kernel start{'s' if attempt > 1 else ''})"
+        else:
+            return result
     finally:
         if saved is None:
             os.environ.pop(LOOPBACK_ONLY, None)
@@ -159,13 +183,12 @@ def grade_submissions(submissions: Sequence[str | os.PathLike], course: str | os
         raise InvalidInputError("no submission given")
     work = [(str(f.resolve()), ex, str(autograder_zip(course, ex).resolve()))
             for f, ex in ((f, exercise_of(f, manifest)) for f in files)]
-    if jobs == 1 or len(work) == 1:
-        results = [_grade_one(*w) for w in work]
-    else:
-        import_otter()  # imported once here: the forked workers share it
-        context = get_context("fork" if sys.platform == "linux" else "spawn")
-        with ProcessPoolExecutor(max_workers=min(jobs, len(work)), mp_context=context) as pool:
-            results = list(pool.map(_grade_one, *zip(*work)))
+    # always in worker processes, also one submission: otter changes the working folder and leaves
+    # its log server's socket open, and neither may happen to the caller's process
+    import_otter()  # imported once here: the forked workers share it
+    context = get_context("fork" if sys.platform == "linux" else "spawn")
+    with ProcessPoolExecutor(max_workers=min(jobs, len(work)), mp_context=context) as pool:
+        results = list(pool.map(_grade_one, *zip(*work)))
     for r, f in zip(results, files):
         r.submission = str(f)
     return results
