@@ -24,6 +24,8 @@ name          what is called (built once per map, not timed)   diagonal moves (8
 ours          ``uavplan.search.kernel.grid.grid_astar``         sqrt 2, no corner cutting
 ours JPS      ``uavplan.search.JumpPointGrid(map).route``       sqrt 2, no corner cutting
               (jump point search, 8-connected only)             (another route, the same length)
+ours JPS+LM   ``JumpPointGrid(map, landmarks=8).route``         the same; 8 landmarks' distance
+              (differential heuristic)                          tables built once per map
 C++ heap      ``benchmarks/cpp/grid_astar.cpp``, binary heap    ours, written in C++ (same expansions)
 C++ bucket    the same with the bucket queue (4-connected)      (4-connected only)
 pyastar2d     ``astar_path(weights, allow_diagonal=True)``      **cost 1**, cuts corners
@@ -144,6 +146,13 @@ def run_jps(blocked, grid, s, t, c):
     return grid.route(s, t).cost
 
 
+LANDMARKS = 8  # "ours JPS+LM": the differential heuristic of 8 landmarks (16 MB on a 512 x 512 map)
+
+
+def build_jps_landmarks(blocked, c):
+    return JumpPointGrid(blocked, landmarks=LANDMARKS)
+
+
 def build_pyastar2d(blocked, c):
     return np.where(blocked, np.inf, 1.0).astype(np.float32)
 
@@ -245,6 +254,7 @@ class Peer:
 PEERS = [
     Peer("ours", run_ours, version="uavplan"),
     Peer("ours JPS", run_jps, build_jps, version="uavplan", connectivity=(8,)),
+    Peer("ours JPS+LM", run_jps, build_jps_landmarks, version="uavplan", connectivity=(8,)),
     Peer("pyastar2d", run_pyastar2d, build_pyastar2d, cuts_corners=True, same_for_both=True, version="pyastar2d"),
     Peer("tcod", run_tcod, build_tcod, cuts_corners=True, version="tcod"),
     Peer("skimage", run_skimage, build_skimage, cuts_corners=True, slow=True, version="scikit-image"),

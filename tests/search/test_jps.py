@@ -15,7 +15,8 @@ from hypothesis import strategies as st
 from tests.grid_oracle import grid_nx, is_legal_step
 from uavplan.errors import CellError, InvalidInputError
 from uavplan.search import JumpPointGrid, grid_astar, grid_jps
-from uavplan.search.kernel.jps import line_bits
+from uavplan.search.kernel.grid import grid_distances
+from uavplan.search.kernel.jps import MAX_LANDMARKS, choose_landmarks, line_bits
 from uavplan.world import load_map, load_scen
 
 
@@ -148,3 +149,76 @@ def test_bad_cells_name_the_cell(cell, role):
 def test_three_dimensional_maps_are_refused():
     with pytest.raises(InvalidInputError, match="2D"):
         grid_jps(np.zeros((3, 3, 3), bool), (0, 0, 0), (1, 1, 1))
+
+
+@given(maps(), st.integers(1, 6))
+@example((np.vstack([np.zeros((3, 9), bool), np.ones((1, 9), bool), np.zeros((3, 9), bool)]), (0, 0), (6, 8)), 3)
+def test_landmarks_keep_the_least_cost(problem, count):
+    """With the differential heuristic (also on maps of several parts: the wall above splits it)."""
+    blocked, start, goal = problem
+    result = JumpPointGrid(blocked, landmarks=count).route(start, goal)
+    try:
+        want = nx.dijkstra_path_length(grid_nx(blocked, 8), start, goal)
+    except nx.NetworkXNoPath:
+        want = math.inf
+    assert math.isclose(result.cost, want, rel_tol=1e-12) or result.cost == want == math.inf
+    if result.found:
+        assert_route(blocked, result, start, goal)
+
+
+@given(maps(), st.integers(1, 5))
+def test_the_landmark_bound_never_exceeds_the_least_cost(problem, count):
+    """The estimate itself, against networkx's distances from the goal to every cell."""
+    from uavplan.search.kernel.jps import _landmark_bound
+
+    blocked, _start, goal = problem
+    _cells, table, tol = choose_landmarks(blocked, count)
+    cols = blocked.shape[1]
+    truth = nx.single_source_dijkstra_path_length(grid_nx(blocked, 8), goal)
+    for cell, d in truth.items():
+        assert _landmark_bound(table, cell[0] * cols + cell[1], goal[0] * cols + goal[1], tol) <= d
+
+
+def test_landmarks_are_chosen_farthest_first():
+    """Each landmark is the cell farthest from those before it (brute force over networkx's distances)."""
+    blocked = np.random.default_rng(7).random((30, 40)) < 0.25
+    cells, table, _tol = choose_landmarks(blocked, 5)
+    graph = grid_nx(blocked, 8)
+    centre = min(graph, key=lambda c: (abs(c[0] - 15) + abs(c[1] - 20), c[0] * 40 + c[1]))
+    far = nx.single_source_dijkstra_path_length(graph, centre)
+    first = max(sorted(far), key=lambda c: far[c])  # the first in row-major order among equals
+    assert cells[0] == first
+    for k in range(1, 5):
+        dist = [nx.single_source_dijkstra_path_length(graph, c) for c in cells[:k]]
+        nearest = {c: min(d.get(c, math.inf) for d in dist) for c in far}
+        assert math.isclose(nearest[cells[k]], max(nearest.values()), rel_tol=1e-12)
+    for k, cell in enumerate(cells):
+        np.testing.assert_allclose(table[:, k], grid_distances(blocked, cell, 8).ravel(), rtol=0)
+
+
+def test_landmarks_cut_the_jump_points_expanded_in_a_maze(shared):
+    """What they are for: the same costs with fewer expansions where walls make routes detour."""
+    h = shared / "benchmarks/hog2"
+    blocked = load_map(h / "maps/mazes/maze512-1-0.map").blocked
+    problems = load_scen(h / "scenarios/mazes/maze512-1-0.map.scen")[::500]
+    plain, marked = JumpPointGrid(blocked), JumpPointGrid(blocked, landmarks=8)
+    before = after = 0
+    for p in problems:
+        a, b = plain.route(p.start, p.goal), marked.route(p.start, p.goal)
+        assert math.isclose(b.cost, p.optimal_length, rel_tol=1e-4) and math.isclose(a.cost, b.cost, rel_tol=1e-12)
+        before += a.extra["n_expanded"]
+        after += b.extra["n_expanded"]
+    assert after < before / 2, (before, after)
+
+
+def test_every_cell_a_landmark_stops_the_choice():
+    cells, table, _tol = choose_landmarks(np.array([[False, False, True]]), 5)
+    assert sorted(cells) == [(0, 0), (0, 1)] and table.shape == (3, 2)
+
+
+@pytest.mark.parametrize("count", [-1, MAX_LANDMARKS + 1, 2.5, True, "8", None])
+def test_a_bad_landmark_count_is_one_line(count):
+    with pytest.raises(InvalidInputError, match=r"landmarks .*whole number from 0 to") as info:
+        JumpPointGrid(np.zeros((3, 3), bool), landmarks=count)
+    assert "\n" not in str(info.value)
+

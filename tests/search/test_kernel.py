@@ -20,7 +20,7 @@ from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 
 from uavplan.errors import CellError, InvalidInputError
 from uavplan.search import astar
-from uavplan.search.kernel.grid import AUTO, grid_astar, grid_dijkstra
+from uavplan.search.kernel.grid import AUTO, grid_astar, grid_dijkstra, grid_distances
 from uavplan.world import GridGraph
 
 MAX_NONZERO = {4: 1, 8: 2, 6: 1, 18: 2, 26: 3}
@@ -162,6 +162,22 @@ def test_dijkstra_is_the_zero_heuristic(problem):
     reference = astar(GridGraph(blocked, connectivity), start, goal, "zero")
     assert result.algorithm == "grid_dijkstra"
     assert (result.path, result.expanded) == (reference.path, reference.expanded)
+
+
+@given(st.one_of(problems(2), problems(3)))
+def test_the_distance_field_is_scipys_dijkstra_from_the_source(problem):
+    blocked, start, _goal, connectivity = problem
+    got = grid_distances(blocked, start, connectivity)
+    want = csgraph_dijkstra(move_graph(blocked, connectivity), indices=np.ravel_multi_index(start, blocked.shape))
+    assert got.shape == blocked.shape
+    assert np.all(np.isinf(got[blocked]))  # blocked cells are never reached
+    np.testing.assert_allclose(got.ravel(), want, rtol=1e-12, atol=0)  # inf where scipy has inf
+    assert got[start] == 0.0 and not np.signbit(got[start])
+
+
+def test_the_distance_field_names_a_bad_source():
+    with pytest.raises(CellError, match="source"):
+        grid_distances(np.ones((3, 3), bool), (1, 1), 8)
 
 
 def test_face_diagonal_heuristic_is_the_obstacle_free_18_connected_distance():

@@ -141,6 +141,48 @@ def grid_dijkstra(
     return _run(blocked, start, goal, connectivity, "zero", trace, "grid_dijkstra")
 
 
+def grid_distances(blocked: np.ndarray, source: Sequence[int], connectivity: int) -> np.ndarray:
+    """The least cost from ``source`` to every cell [cells]: Dijkstra's search run until the open
+    list is empty (the kernel of :func:`grid_dijkstra`, with no goal).
+
+    Same moves, costs and corner rule as :func:`grid_astar`. Returns a float64 array of the map's
+    shape: 0 at ``source``, ``inf`` at blocked cells and cells it cannot reach. Used for the
+    landmarks of :class:`~uavplan.search.kernel.jps.JumpPointGrid`; a distance field in itself.
+
+    Raises
+    ------
+    CellError
+        ``source`` is outside the array or blocked.
+    InvalidInputError
+        A bad connectivity for the map's dimensions.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> d = grid_distances(np.zeros((2, 3), bool), (0, 0), 8)
+    >>> [round(float(v), 3) for v in d.ravel()]
+    [0.0, 1.0, 2.0, 1.0, 1.414, 2.414]
+    """
+    blocked = np.asarray(blocked, dtype=bool)
+    shape3, strides, offset, cost, need, delta = _layout(blocked.shape, connectivity)
+    source = _cell(blocked, source, "source")
+    flat_map = np.ascontiguousarray(blocked).view(np.uint8).reshape(-1)
+    s = sum(c * k for c, k in zip(source, strides))
+    lists = None
+    if _unit_costs("zero", connectivity):
+        lists = np.full((_k.LEVELS * (int(shape3.sum()) - 2), 2), -1, np.int64)
+    n = flat_map.size
+    g = np.zeros(n, np.float64)
+    parent = np.zeros(n, np.uint8)
+    heap, pool = np.empty((4096, 4), np.float64), np.empty((4096, 2), np.int64)
+    # goal -1: no cell is the goal, so the search stops only when every reachable cell is expanded
+    _k.search(flat_map, shape3, s, -1, delta, offset, cost, need, _k.H_ZERO, _tie_margin(), g, parent, None,
+              None, lists, None, heap, pool)
+    out = np.where(parent != 0, g, np.inf)  # parent 0: never reached
+    out[s] = 0.0  # (-0.0)
+    return out.reshape(blocked.shape)
+
+
 def _heuristic_name(heuristic: str, connectivity: int) -> str:
     if heuristic == "auto":
         return AUTO[connectivity]

@@ -41,7 +41,7 @@ import numpy as np
 from uavplan.errors import InvalidInputError
 from uavplan.search.kernel._bits import leading_zeros, trailing_zeros
 from uavplan.search.kernel._jit import inline, jit
-from uavplan.search.kernel.grid import _cell, _result
+from uavplan.search.kernel.grid import _cell, _result, grid_distances
 from uavplan.search.result import UNREACHABLE, SearchResult
 
 _SQRT2 = math.sqrt(2.0)
@@ -63,6 +63,34 @@ def _octile(r, c, gr, gc):
     if dr < dc:
         dr, dc = dc, dr
     return dr + _C2 * dc
+
+
+@jit
+def _landmark_bound(table, cell, goal, tol):
+    """The differential heuristic: ``max_k |d(L_k, cell) - d(L_k, goal)| - tol``, a lower bound of
+    the cost from ``cell`` to ``goal`` by the triangle inequality (``table[cell, k]`` = the least
+    cost from landmark ``k`` to ``cell``; inf where unreachable, which proves nothing and is
+    passed over). ``tol`` covers the rounding of the tabled sums, so the bound stays admissible."""
+    best = 0.0
+    for k in range(table.shape[1]):
+        a = table[cell, k]
+        b = table[goal, k]
+        if a < math.inf and b < math.inf:
+            d = abs(a - b)
+            if d > best:
+                best = d
+    return best - tol
+
+
+@jit
+def _estimate(table, tol, cell, goal, r, c, gr, gc):
+    """The search's heuristic at ``cell = (r, c)``: octile, raised by the landmarks when given."""
+    h = _octile(r, c, gr, gc)
+    if table is not None:
+        lm = _landmark_bound(table, cell, goal, tol)
+        if lm > h:
+            return lm
+    return h
 
 
 @jit
@@ -225,10 +253,15 @@ def _heap_pop(heap, n):
 
 
 @jit
-def _search(blocked, rows, cols, rowbits, colbits, start, goal, straight, diagonal, parent, touched, heap):
+def _search(blocked, rows, cols, rowbits, colbits, start, goal, straight, diagonal, parent, touched, heap, table,
+            tol):
     """A* over jump points. ``straight``/``diagonal`` (int32, -1 = not reached) count the steps
     of the best known route to a cell (a closed cell holds ``-2 - straight``), ``parent`` its
-    previous jump point, ``touched`` receives every cell written (for clearing).
+    previous jump point, ``touched`` receives every cell written (for clearing); ``table``
+    (None, or the landmarks' distances, see :func:`_landmark_bound`) and ``tol`` the heuristic.
+    A closed cell is never opened again: both estimates are consistent (the octile distance,
+    and the landmark bound up to its rounding, below ``tol``), and a cost must drop by more
+    than 1e-9 to count as cheaper.
     Returns ``found, n_expanded, n_touched, heap`` (the heap may have been grown)."""
     gr, gc = goal // cols, goal % cols
     straight[start] = 0
@@ -237,7 +270,7 @@ def _search(blocked, rows, cols, rowbits, colbits, start, goal, straight, diagon
     touched[0] = start
     n_touched = 1
     sr, sc = start // cols, start % cols
-    h0 = _octile(sr, sc, gr, gc)
+    h0 = _estimate(table, tol, start, goal, sr, sc, gr, gc)
     _heap_push(heap, 0, h0, h0, start)
     size = 1
     n_expanded = 0
@@ -304,7 +337,7 @@ def _search(blocked, rows, cols, rowbits, colbits, start, goal, straight, diagon
                 straight[j] = na
                 diagonal[j] = nb
                 parent[j] = node
-                hj = _octile(jr, jc, gr, gc)
+                hj = _estimate(table, tol, j, goal, jr, jc, gr, gc)
                 _heap_push(heap, size, new_g + hj, hj, j)
                 size += 1
     return False, n_expanded, n_touched, heap
@@ -375,6 +408,46 @@ class _State:
 
 _kept = threading.local()
 REUSE_CELLS = 1 << 20  # maps up to this many cells keep their arrays (24 bytes a cell) between calls
+MAX_LANDMARKS = 32
+
+
+def choose_landmarks(blocked: np.ndarray, count: int) -> tuple[list[tuple[int, int]], np.ndarray | None, float]:
+    """Up to ``count`` landmarks by farthest-point selection, and their distance table.
+
+    The first landmark is the cell farthest from the free cell nearest the map's centre; each
+    next one the cell farthest from every landmark chosen so far (ties: the first in row-major
+    order), until ``count`` or until every reachable cell is a landmark. Only the centre cell's
+    connected part of the map gets landmarks; elsewhere the bound proves nothing and the
+    octile distance alone guides the search.
+
+    Returns ``(cells, table, tol)``: ``table[cell, k]`` the least cost [cells] from landmark
+    ``k`` to the flat ``cell`` (inf where unreachable; None for no landmark), and ``tol`` an
+    upper bound of the rounding in a difference of two of its entries (each entry is a float
+    sum of at most ``d`` steps, for the largest entry ``d``), subtracted from the bound.
+    """
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 0 <= count <= MAX_LANDMARKS:
+        raise InvalidInputError(f"landmarks {count!r}: must be a whole number from 0 to {MAX_LANDMARKS}")
+    free = np.flatnonzero(~blocked.ravel())
+    if count == 0 or free.size == 0:
+        return [], None, 0.0
+    rows, cols = blocked.shape
+    centre = free[np.argmin(np.abs(free // cols - rows // 2) + np.abs(free % cols - cols // 2))]
+    seed = grid_distances(blocked, divmod(int(centre), cols), 8).ravel()
+    far = np.where(np.isfinite(seed), seed, -1.0)
+    cells, columns = [], []
+    nearest = None
+    while len(cells) < count:
+        at = int(np.argmax(far))
+        if far[at] <= 0.0 and cells:
+            break  # every reachable cell is a landmark already
+        cells.append(divmod(at, cols))
+        columns.append(grid_distances(blocked, cells[-1], 8).ravel())
+        nearest = columns[-1] if nearest is None else np.minimum(nearest, columns[-1])
+        far = np.where(np.isfinite(nearest), nearest, -1.0)
+    table = np.ascontiguousarray(np.stack(columns, axis=1))  # a cell's distances side by side: one cache line
+    largest = float(np.max(table[np.isfinite(table)]))
+    tol = 4.0 * largest * float(np.spacing(largest)) if largest > 0 else 0.0
+    return [(int(r), int(c)) for r, c in cells], table, tol
 
 
 class JumpPointGrid:
@@ -382,6 +455,14 @@ class JumpPointGrid:
     (:func:`line_bits`), made once, so that many routes on one map pay for it once.
 
     The map is copied: changing the array afterwards does not change this grid.
+
+    With ``landmarks=k`` (0 to :data:`MAX_LANDMARKS`), ``k`` landmarks are chosen and the least
+    cost from each to every cell is tabled (:func:`choose_landmarks`; ``8 k`` bytes a cell, one
+    Dijkstra search of the whole map each, once). The search then estimates the remaining cost
+    by the larger of the octile distance and the *differential heuristic* (Goldberg and Harrelson
+    2005, *Computing the shortest path: A* search meets graph theory*; Sturtevant et al. 2009)
+    ``max_k |d(L_k, n) - d(L_k, goal)|``: still a lower bound, so the cost is still the least,
+    but far tighter where walls make routes detour, so far fewer jump points are expanded.
 
     Examples
     --------
@@ -391,7 +472,7 @@ class JumpPointGrid:
     [(0, 0), (1, 1), (2, 2), (3, 3), (3, 4), (3, 5)]
     """
 
-    def __init__(self, blocked: np.ndarray) -> None:
+    def __init__(self, blocked: np.ndarray, landmarks: int = 0) -> None:
         blocked = np.asarray(blocked, dtype=bool)
         if blocked.ndim != 2:
             raise InvalidInputError(f"jump point search needs a 2D map, got {blocked.ndim} dimensions")
@@ -400,6 +481,8 @@ class JumpPointGrid:
         self._flat = self.blocked.view(np.uint8).reshape(-1)
         self._rowbits = line_bits(self.blocked)
         self._colbits = line_bits(self.blocked.T)
+        #: the landmark cells ``(row, column)`` (empty without landmarks)
+        self.landmarks, self._table, self._tol = choose_landmarks(self.blocked, landmarks)
 
     def route(self, start: Sequence[int], goal: Sequence[int]) -> SearchResult:
         """A least-cost route from ``start`` to ``goal`` (cells ``(row, column)``); see
@@ -416,13 +499,13 @@ class JumpPointGrid:
         s, t = start[0] * cols + start[1], goal[0] * cols + goal[1]
         found, n_expanded, n_touched, state.heap = _search(self._flat, rows, cols, self._rowbits, self._colbits, s,
                                                            t, state.straight, state.diagonal, state.parent,
-                                                           state.touched, state.heap)
+                                                           state.touched, state.heap, self._table, self._tol)
         path = _route(state.parent, cols, s, t) if found else None
         a, b = int(state.straight[t]), int(state.diagonal[t])
         _clear(state.straight, state.diagonal, state.parent, state.touched, n_touched)
         if n <= REUSE_CELLS:
             _kept.state = state
-        extra = {"n_expanded": int(n_expanded), "n_queued": int(n_touched)}
+        extra = {"n_expanded": int(n_expanded), "n_queued": int(n_touched), "landmarks": len(self.landmarks)}
         if not found:
             return SearchResult(
                 path=[], cost=float("inf"), found=False, reason=UNREACHABLE, expanded=[], queued=[], distance=None,
