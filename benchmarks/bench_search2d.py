@@ -26,6 +26,7 @@ ours JPS      ``uavplan.search.JumpPointGrid(map).route``       sqrt 2, no corne
               (jump point search, 8-connected only)             (another route, the same length)
 ours JPS+LM   ``JumpPointGrid(map, landmarks=8).route``         the same; 8 landmarks' distance
               (differential heuristic)                          tables built once per map
+ours A*+LM    ``LandmarkGrid(map, conn, landmarks=8).route``    the same (A* with the landmarks)
 C++ heap      ``benchmarks/cpp/grid_astar.cpp``, binary heap    ours, written in C++ (same expansions)
 C++ bucket    the same with the bucket queue (4-connected)      (4-connected only)
 pyastar2d     ``astar_path(weights, allow_diagonal=True)``      **cost 1**, cuts corners
@@ -95,6 +96,7 @@ import numpy as np
 from uavplan.data import shared_path
 from uavplan.search.kernel.grid import grid_astar
 from uavplan.search.kernel.jps import JumpPointGrid
+from uavplan.search.kernel.landmarks import LandmarkGrid
 from uavplan.world import load_map, load_scen
 
 MAPS = {  # name: folder under hog2/maps and hog2/scenarios
@@ -151,6 +153,14 @@ LANDMARKS = 8  # "ours JPS+LM": the differential heuristic of 8 landmarks (16 MB
 
 def build_jps_landmarks(blocked, c):
     return JumpPointGrid(blocked, landmarks=LANDMARKS)
+
+
+def build_astar_landmarks(blocked, c):
+    return LandmarkGrid(blocked, c, landmarks=LANDMARKS)
+
+
+def run_astar_landmarks(blocked, grid, s, t, c):
+    return grid.route(s, t).cost
 
 
 def build_pyastar2d(blocked, c):
@@ -255,6 +265,7 @@ PEERS = [
     Peer("ours", run_ours, version="uavplan"),
     Peer("ours JPS", run_jps, build_jps, version="uavplan", connectivity=(8,)),
     Peer("ours JPS+LM", run_jps, build_jps_landmarks, version="uavplan", connectivity=(8,)),
+    Peer("ours A*+LM", run_astar_landmarks, build_astar_landmarks, version="uavplan"),
     Peer("pyastar2d", run_pyastar2d, build_pyastar2d, cuts_corners=True, same_for_both=True, version="pyastar2d"),
     Peer("tcod", run_tcod, build_tcod, cuts_corners=True, version="tcod"),
     Peer("skimage", run_skimage, build_skimage, cuts_corners=True, slow=True, version="scikit-image"),

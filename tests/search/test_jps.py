@@ -15,8 +15,10 @@ from hypothesis import strategies as st
 from tests.grid_oracle import grid_nx, is_legal_step
 from uavplan.errors import CellError, InvalidInputError
 from uavplan.search import JumpPointGrid, grid_astar, grid_jps
+from uavplan.search.kernel._loop import landmark_bound
 from uavplan.search.kernel.grid import grid_distances
-from uavplan.search.kernel.jps import MAX_LANDMARKS, choose_landmarks, line_bits
+from uavplan.search.kernel.jps import line_bits
+from uavplan.search.kernel.landmarks import MAX_LANDMARKS, choose_landmarks
 from uavplan.world import load_map, load_scen
 
 
@@ -169,30 +171,31 @@ def test_landmarks_keep_the_least_cost(problem, count):
 @given(maps(), st.integers(1, 5))
 def test_the_landmark_bound_never_exceeds_the_least_cost(problem, count):
     """The estimate itself, against networkx's distances from the goal to every cell."""
-    from uavplan.search.kernel.jps import _landmark_bound
-
     blocked, _start, goal = problem
-    _cells, table, tol = choose_landmarks(blocked, count)
+    _cells, table, tol = choose_landmarks(blocked, count, 8)
     cols = blocked.shape[1]
     truth = nx.single_source_dijkstra_path_length(grid_nx(blocked, 8), goal)
     for cell, d in truth.items():
-        assert _landmark_bound(table, cell[0] * cols + cell[1], goal[0] * cols + goal[1], tol) <= d
+        assert landmark_bound(table, cell[0] * cols + cell[1], goal[0] * cols + goal[1], tol) <= d
 
 
 def test_landmarks_are_chosen_farthest_first():
-    """Each landmark is the cell farthest from those before it (brute force over networkx's distances)."""
-    blocked = np.random.default_rng(7).random((30, 40)) < 0.25
-    cells, table, _tol = choose_landmarks(blocked, 5)
+    """In the largest connected part, the first farthest from its first cell, each next the cell
+    farthest from those before it (brute force over networkx's components and distances)."""
+    blocked = np.random.default_rng(7).random((30, 40)) < 0.4  # several parts
+    cells, table, _tol = choose_landmarks(blocked, 5, 8)
     graph = grid_nx(blocked, 8)
-    centre = min(graph, key=lambda c: (abs(c[0] - 15) + abs(c[1] - 20), c[0] * 40 + c[1]))
-    far = nx.single_source_dijkstra_path_length(graph, centre)
-    first = max(sorted(far), key=lambda c: far[c])  # the first in row-major order among equals
-    assert cells[0] == first
+    part = max(nx.connected_components(graph), key=len)
+    assert len(part) < graph.number_of_nodes()  # the map has other parts: they get no landmark
+    start = min(part)  # (row, column) order = C order
+    far = nx.single_source_dijkstra_path_length(graph, start)
+    assert cells[0] == max(sorted(far), key=lambda c: far[c])  # the first in C order among equals
     for k in range(1, 5):
         dist = [nx.single_source_dijkstra_path_length(graph, c) for c in cells[:k]]
-        nearest = {c: min(d.get(c, math.inf) for d in dist) for c in far}
+        nearest = {c: min(d[c] for d in dist) for c in part}
         assert math.isclose(nearest[cells[k]], max(nearest.values()), rel_tol=1e-12)
     for k, cell in enumerate(cells):
+        assert cell in part
         np.testing.assert_allclose(table[:, k], grid_distances(blocked, cell, 8).ravel(), rtol=0)
 
 
@@ -212,7 +215,7 @@ def test_landmarks_cut_the_jump_points_expanded_in_a_maze(shared):
 
 
 def test_every_cell_a_landmark_stops_the_choice():
-    cells, table, _tol = choose_landmarks(np.array([[False, False, True]]), 5)
+    cells, table, _tol = choose_landmarks(np.array([[False, False, True]]), 5, 8)
     assert sorted(cells) == [(0, 0), (0, 1)] and table.shape == (3, 2)
 
 

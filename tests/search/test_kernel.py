@@ -281,6 +281,13 @@ def test_wrong_dimension_or_connectivity(shape, connectivity):
         grid_astar(np.zeros(shape, bool), zero, zero, connectivity)
 
 
+@pytest.mark.parametrize("connectivity", ["26", 26.0, True, [26], None])
+def test_a_connectivity_that_is_not_a_whole_number_is_one_line(connectivity):
+    with pytest.raises(InvalidInputError, match=r"connectivity .*: must be a whole number") as info:
+        grid_astar(np.zeros((3, 3, 3), bool), (0, 0, 0), (1, 1, 1), connectivity)
+    assert "\n" not in str(info.value)
+
+
 @pytest.mark.parametrize("heuristic", ["chebyshev", "Octile", "", None, 3])
 def test_unknown_heuristic(heuristic):
     with pytest.raises(InvalidInputError, match="unknown heuristic"):

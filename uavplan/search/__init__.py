@@ -9,6 +9,8 @@ flight limits is :mod:`uavplan.route`.
 Public names: :func:`grassfire`, :func:`dijkstra`, :func:`astar` (reference, any graph);
 :func:`grid_astar`, :func:`grid_dijkstra` (compiled, occupancy arrays); :func:`grid_jps`,
 :class:`JumpPointGrid` (compiled jump point search, 2D 8-connected, the same least cost);
+:class:`LandmarkGrid` (compiled A* with landmarks on a map prepared once, 2D and 3D, the same
+least cost); :func:`grid_distances` (least costs from one cell to every cell);
 :data:`HEURISTICS`, :func:`zero`, :func:`manhattan`, :func:`euclidean`, :func:`octile`,
 :func:`chebyshev`, :func:`scaled`; :func:`admissible_on`, :data:`ADMISSIBLE_ON`,
 :func:`inadmissible_nodes`, :func:`exact_costs_to` (is a heuristic admissible?);
@@ -48,8 +50,9 @@ from uavplan.search.heuristics import (
     zero,
 )
 from uavplan.search.jump_point import JUMP_POINT, jump_point_search
-from uavplan.search.kernel.grid import grid_astar, grid_dijkstra
+from uavplan.search.kernel.grid import grid_astar, grid_dijkstra, grid_distances
 from uavplan.search.kernel.jps import JumpPointGrid, grid_jps
+from uavplan.search.kernel.landmarks import LandmarkGrid
 from uavplan.search.line_of_sight import CORNER_RULES, line_of_sight
 from uavplan.search.replay import Replay, Snapshot, replay
 from uavplan.search.result import SearchResult, TraceEvent
@@ -57,8 +60,9 @@ from uavplan.search.teaching import ALGORITHMS, run_search
 from uavplan.search.theta import ANY_ANGLE, lazy_theta_star, theta_star
 
 __all__ = [
-    "ADMISSIBLE_ON", "ALGORITHMS", "ANY_ANGLE", "CORNER_RULES", "HEURISTICS", "JUMP_POINT", "JumpPointGrid", "Replay",
-    "SearchResult", "Snapshot", "TraceEvent", "admissible_on", "astar", "chebyshev", "dijkstra", "euclidean",
-    "exact_costs_to", "grassfire", "grid_astar", "grid_dijkstra", "grid_jps", "inadmissible_nodes", "jump_point_search",
+    "ADMISSIBLE_ON", "ALGORITHMS", "ANY_ANGLE", "CORNER_RULES", "HEURISTICS", "JUMP_POINT", "JumpPointGrid",
+    "LandmarkGrid", "Replay", "SearchResult", "Snapshot", "TraceEvent", "admissible_on", "astar", "chebyshev",
+    "dijkstra", "euclidean", "exact_costs_to", "grassfire", "grid_astar", "grid_dijkstra", "grid_distances", "grid_jps",
+    "inadmissible_nodes", "jump_point_search",
     "lazy_theta_star", "line_of_sight", "manhattan", "octile", "replay", "run_search", "scaled", "theta_star", "zero",
 ]

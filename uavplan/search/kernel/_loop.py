@@ -106,6 +106,23 @@ def heuristic(code, a0, a1, a2, b0, b1, b2):
 
 
 @jit
+def landmark_bound(table, cell, goal, tol):
+    """The differential heuristic: ``max_k |d(L_k, cell) - d(L_k, goal)| - tol``, a lower bound of
+    the cost from ``cell`` to ``goal`` by the triangle inequality (``table[cell, k]`` = the least
+    cost from landmark ``k`` to ``cell``; inf where unreachable, which proves nothing and is
+    passed over). ``tol`` covers the rounding of the tabled sums, so the bound stays admissible."""
+    best = 0.0
+    for k in range(table.shape[1]):
+        a = table[cell, k]
+        b = table[goal, k]
+        if a < math.inf and b < math.inf:
+            d = abs(a - b)
+            if d > best:
+                best = d
+    return best - tol
+
+
+@jit
 def grow(a):
     """``a`` with twice the rows (the first rows copied)."""
     out = np.empty((2 * a.shape[0],) + a.shape[1:], a.dtype)
@@ -190,7 +207,7 @@ def split(a, d, inv):
 
 @jit
 def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g, parent, expanded, queued, lists,
-           pos, heap, pool):
+           pos, heap, pool, table=None, tol=0.0):
     """Best-first search on the flat grid.
 
     Parameters
@@ -224,6 +241,10 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
     heap : float64[R, 4], pool : int64[R, 2]
                           room for the open list (R >= 64; replaced by larger arrays, inside
                           the search only, when it needs more)
+    table : float64[n, K] or None, tol : float
+                          landmark distances (:func:`landmark_bound`): ``h`` is then the larger
+                          of the heuristic and the bound (heap mode with ``pos`` only); None
+                          compiles the plain version
 
     Returns
     -------
@@ -249,6 +270,8 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
     q1 = (start - q0 * s0) // s1
     q2 = start - q0 * s0 - q1 * s1
     h_start = heuristic(hcode, q0, q1, q2, gq0, gq1, gq2)
+    if table is not None:
+        h_start = max(h_start, landmark_bound(table, start, goal, tol))
 
     # Both queues exist (the unused one small), but only one is compiled into the loop.
     # heap: rows [g, h, seq, cell]
@@ -372,6 +395,8 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
                 g[other] = new_g
                 parent[other] = m + 1
                 h_other = heuristic(hcode, c0 + offset[m, 0], c1 + offset[m, 1], c2 + offset[m, 2], gq0, gq1, gq2)
+                if table is not None:
+                    h_other = max(h_other, landmark_bound(table, other, goal, tol))
                 # ---- put it on the open list ----
                 if lists is not None:
                     h_int = np.int64(h_other)
@@ -459,12 +484,13 @@ def route(parent, delta, goal, shape, ndim):
 
 @jit
 def run(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g, parent, queued, lists, pos, heap,
-        pool, ndim):
+        pool, ndim, table=None, tol=0.0):
     """:func:`search` without a trace on kept state arrays, then the route and :func:`clear`:
     one call from Python instead of three. Returns ``status, n_expanded, n_queued, cost
-    [cells], route`` (``route`` as in :func:`route`, no rows if the goal was not reached)."""
+    [cells], route`` (``route`` as in :func:`route`, no rows if the goal was not reached); ``table``
+    and ``tol`` as in :func:`search`."""
     status, n_expanded, n_queued = search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g,
-                                          parent, None, queued, lists, pos, heap, pool)
+                                          parent, None, queued, lists, pos, heap, pool, table, tol)
     total = np.inf
     if status == FOUND:
         path = route(parent, delta, goal, shape, ndim)

@@ -248,11 +248,18 @@ def _cell(blocked: np.ndarray, cell, role: str) -> tuple[int, ...]:
     raise AssertionError("unreachable")  # pragma: no cover  (check_node raised)
 
 
-@functools.lru_cache(maxsize=64)
 def _layout(shape: tuple[int, ...], connectivity: int) -> tuple:
     """Per map shape and connectivity: the shape as 3D (a 2D map has a third axis of length
     1), the strides of a flat index [cells] and the moves (offsets, flat index steps, costs,
     bounding-box masks). Raises for a bad ndim or connectivity."""
+    if isinstance(connectivity, bool) or not isinstance(connectivity, (int, np.integer)):
+        raise InvalidInputError(f"connectivity {connectivity!r}: must be a whole number (4 or 8 in 2D; 6, 18 or "
+                                "26 in 3D)")
+    return _cached_layout(tuple(shape), int(connectivity))
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_layout(shape: tuple[int, ...], connectivity: int) -> tuple:
     offset, cost, need = _move_table(len(shape), connectivity)
     shape3 = shape + (1,) * (3 - len(shape))
     strides = (shape3[1] * shape3[2], shape3[2], 1)
@@ -308,7 +315,9 @@ def _state(n: int) -> _State:
     return state
 
 
-def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm) -> SearchResult:
+def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm, table=None, tol=0.0) -> SearchResult:
+    """The search of :func:`grid_astar`; with ``table`` (landmark distances, see
+    :mod:`uavplan.search.kernel.landmarks`) its heuristic is raised to their bound."""
     blocked = np.asarray(blocked, dtype=bool)
     shape3, strides, offset, cost, need, delta = _layout(blocked.shape, connectivity)
     name = _heuristic_name(heuristic, connectivity)
@@ -319,20 +328,21 @@ def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm) -> Sea
     t = sum(c * k for c, k in zip(goal, strides))
     args = (flat_map, shape3, s, t, delta, offset, cost, need, _code(name), _tie_margin())
     lists = None  # the open list: a heap, unless every g and h is an integer
-    if _unit_costs(name, connectivity):
+    if table is None and _unit_costs(name, connectivity):
         lists = np.full((_k.LEVELS * (int(shape3.sum()) - 2), 2), -1, np.int64)
-    uses_pos = lists is None and name != "zero"  # A* on the heap: cells improve while queued
+    uses_pos = lists is None and (name != "zero" or table is not None)  # A* on the heap: cells improve while queued
+    marks = (table, tol)
     n = flat_map.size
     if trace:
-        return _traced(blocked, args, lists, uses_pos, n, start, goal, algorithm, name)
+        return _traced(blocked, args, lists, uses_pos, n, start, goal, algorithm, name, marks)
     if n > REUSE_CELLS:
-        return _large(blocked, args, lists, uses_pos, n, start, goal, algorithm, name)
+        return _large(blocked, args, lists, uses_pos, n, start, goal, algorithm, name, marks)
     state = _state(n)
     state.busy = True
     try:
         status, n_expanded, n_queued, total, path = _k.run(
             *args, state.g, state.parent, state.queued, lists, state.pos if uses_pos else None, state.heap,
-            state.pool, blocked.ndim)
+            state.pool, blocked.ndim, *marks)
     except BaseException:  # (a failed allocation inside the search): the state may not be zeroed
         _kept.state = None
         raise
@@ -362,13 +372,13 @@ def _result(**fields) -> SearchResult:
     return out
 
 
-def _large(blocked, args, lists, uses_pos, n, start, goal, algorithm, name) -> SearchResult:
+def _large(blocked, args, lists, uses_pos, n, start, goal, algorithm, name, marks=(None, 0.0)) -> SearchResult:
     """A search on a large map, on fresh lazily zeroed state arrays (no list of reached cells)."""
     g = _lazy_zeros(n, np.float64)
     parent = _lazy_zeros(n, np.uint8)
     pos = _lazy_zeros(n, np.int32) if uses_pos else None
     heap, pool = np.empty((4096, 4), np.float64), np.empty((4096, 2), np.int64)
-    status, n_expanded, n_queued = _k.search(*args, g, parent, None, None, lists, pos, heap, pool)
+    status, n_expanded, n_queued = _k.search(*args, g, parent, None, None, lists, pos, heap, pool, *marks)
     extra = {"n_expanded": int(n_expanded), "n_queued": int(n_queued), "heuristic": name}
     if status != _k.FOUND:
         return _unreachable(start, goal, n_expanded, expanded=[], queued=[], distance=None, algorithm=algorithm,
@@ -388,7 +398,7 @@ def _unreachable(start, goal, n_expanded, **common) -> SearchResult:
     )
 
 
-def _traced(blocked, args, lists, uses_pos, n, start, goal, algorithm, name) -> SearchResult:
+def _traced(blocked, args, lists, uses_pos, n, start, goal, algorithm, name, marks=(None, 0.0)) -> SearchResult:
     """A search keeping its exploration, on fresh state arrays (the distance map is returned)."""
     shape = blocked.shape
     shape3, delta = args[1], args[4]
@@ -399,7 +409,7 @@ def _traced(blocked, args, lists, uses_pos, n, start, goal, algorithm, name) -> 
         parent = _lazy_zeros(n, np.uint8)
         pos = _lazy_zeros(n, np.int32) if uses_pos else None
         heap, pool = np.empty((4096, 4), np.float64), np.empty((4096, 2), np.int64)
-        status, n_expanded, n_queued = _k.search(*args, g, parent, expanded, queued, lists, pos, heap, pool)
+        status, n_expanded, n_queued = _k.search(*args, g, parent, expanded, queued, lists, pos, heap, pool, *marks)
         if status != _k.TRACE_FULL:
             break
         expanded = np.empty(2 * expanded.size, np.int64)

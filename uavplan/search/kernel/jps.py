@@ -41,7 +41,9 @@ import numpy as np
 from uavplan.errors import InvalidInputError
 from uavplan.search.kernel._bits import leading_zeros, trailing_zeros
 from uavplan.search.kernel._jit import inline, jit
-from uavplan.search.kernel.grid import _cell, _result, grid_distances
+from uavplan.search.kernel._loop import landmark_bound
+from uavplan.search.kernel.grid import _cell, _result
+from uavplan.search.kernel.landmarks import choose_landmarks, search_from_goal
 from uavplan.search.result import UNREACHABLE, SearchResult
 
 _SQRT2 = math.sqrt(2.0)
@@ -66,28 +68,11 @@ def _octile(r, c, gr, gc):
 
 
 @jit
-def _landmark_bound(table, cell, goal, tol):
-    """The differential heuristic: ``max_k |d(L_k, cell) - d(L_k, goal)| - tol``, a lower bound of
-    the cost from ``cell`` to ``goal`` by the triangle inequality (``table[cell, k]`` = the least
-    cost from landmark ``k`` to ``cell``; inf where unreachable, which proves nothing and is
-    passed over). ``tol`` covers the rounding of the tabled sums, so the bound stays admissible."""
-    best = 0.0
-    for k in range(table.shape[1]):
-        a = table[cell, k]
-        b = table[goal, k]
-        if a < math.inf and b < math.inf:
-            d = abs(a - b)
-            if d > best:
-                best = d
-    return best - tol
-
-
-@jit
 def _estimate(table, tol, cell, goal, r, c, gr, gc):
     """The search's heuristic at ``cell = (r, c)``: octile, raised by the landmarks when given."""
     h = _octile(r, c, gr, gc)
     if table is not None:
-        lm = _landmark_bound(table, cell, goal, tol)
+        lm = landmark_bound(table, cell, goal, tol)
         if lm > h:
             return lm
     return h
@@ -258,7 +243,8 @@ def _search(blocked, rows, cols, rowbits, colbits, start, goal, straight, diagon
     """A* over jump points. ``straight``/``diagonal`` (int32, -1 = not reached) count the steps
     of the best known route to a cell (a closed cell holds ``-2 - straight``), ``parent`` its
     previous jump point, ``touched`` receives every cell written (for clearing); ``table``
-    (None, or the landmarks' distances, see :func:`_landmark_bound`) and ``tol`` the heuristic.
+    (None, or the landmarks' distances: :func:`~uavplan.search.kernel._loop.landmark_bound`)
+    and ``tol`` the heuristic.
     A closed cell is never opened again: both estimates are consistent (the octile distance,
     and the landmark bound up to its rounding, below ``tol``), and a cost must drop by more
     than 1e-9 to count as cheaper.
@@ -408,46 +394,6 @@ class _State:
 
 _kept = threading.local()
 REUSE_CELLS = 1 << 20  # maps up to this many cells keep their arrays (24 bytes a cell) between calls
-MAX_LANDMARKS = 32
-
-
-def choose_landmarks(blocked: np.ndarray, count: int) -> tuple[list[tuple[int, int]], np.ndarray | None, float]:
-    """Up to ``count`` landmarks by farthest-point selection, and their distance table.
-
-    The first landmark is the cell farthest from the free cell nearest the map's centre; each
-    next one the cell farthest from every landmark chosen so far (ties: the first in row-major
-    order), until ``count`` or until every reachable cell is a landmark. Only the centre cell's
-    connected part of the map gets landmarks; elsewhere the bound proves nothing and the
-    octile distance alone guides the search.
-
-    Returns ``(cells, table, tol)``: ``table[cell, k]`` the least cost [cells] from landmark
-    ``k`` to the flat ``cell`` (inf where unreachable; None for no landmark), and ``tol`` an
-    upper bound of the rounding in a difference of two of its entries (each entry is a float
-    sum of at most ``d`` steps, for the largest entry ``d``), subtracted from the bound.
-    """
-    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 0 <= count <= MAX_LANDMARKS:
-        raise InvalidInputError(f"landmarks {count!r}: must be a whole number from 0 to {MAX_LANDMARKS}")
-    free = np.flatnonzero(~blocked.ravel())
-    if count == 0 or free.size == 0:
-        return [], None, 0.0
-    rows, cols = blocked.shape
-    centre = free[np.argmin(np.abs(free // cols - rows // 2) + np.abs(free % cols - cols // 2))]
-    seed = grid_distances(blocked, divmod(int(centre), cols), 8).ravel()
-    far = np.where(np.isfinite(seed), seed, -1.0)
-    cells, columns = [], []
-    nearest = None
-    while len(cells) < count:
-        at = int(np.argmax(far))
-        if far[at] <= 0.0 and cells:
-            break  # every reachable cell is a landmark already
-        cells.append(divmod(at, cols))
-        columns.append(grid_distances(blocked, cells[-1], 8).ravel())
-        nearest = columns[-1] if nearest is None else np.minimum(nearest, columns[-1])
-        far = np.where(np.isfinite(nearest), nearest, -1.0)
-    table = np.ascontiguousarray(np.stack(columns, axis=1))  # a cell's distances side by side: one cache line
-    largest = float(np.max(table[np.isfinite(table)]))
-    tol = 4.0 * largest * float(np.spacing(largest)) if largest > 0 else 0.0
-    return [(int(r), int(c)) for r, c in cells], table, tol
 
 
 class JumpPointGrid:
@@ -456,13 +402,15 @@ class JumpPointGrid:
 
     The map is copied: changing the array afterwards does not change this grid.
 
-    With ``landmarks=k`` (0 to :data:`MAX_LANDMARKS`), ``k`` landmarks are chosen and the least
-    cost from each to every cell is tabled (:func:`choose_landmarks`; ``8 k`` bytes a cell, one
-    Dijkstra search of the whole map each, once). The search then estimates the remaining cost
-    by the larger of the octile distance and the *differential heuristic* (Goldberg and Harrelson
-    2005, *Computing the shortest path: A* search meets graph theory*; Sturtevant et al. 2009)
-    ``max_k |d(L_k, n) - d(L_k, goal)|``: still a lower bound, so the cost is still the least,
-    but far tighter where walls make routes detour, so far fewer jump points are expanded.
+    With ``landmarks=k`` (0 to 32), ``k`` landmarks are chosen and the least cost from each to
+    every cell is tabled (:func:`~uavplan.search.kernel.landmarks.choose_landmarks`; ``8 k`` bytes
+    a cell, one Dijkstra search of the whole map each, once). The search then estimates the
+    remaining cost by the larger of the octile distance and the *differential heuristic*
+    ``max_k |d(L_k, n) - d(L_k, goal)|`` (see :mod:`uavplan.search.kernel.landmarks`): still a
+    lower bound, so the cost is still the least, but far tighter where walls make routes detour,
+    so far fewer jump points are expanded. With landmarks the search runs from the goal when the
+    nearest landmark is nearer the start (``extra["from_goal"]``; the route is given from the
+    start either way).
 
     Examples
     --------
@@ -482,7 +430,7 @@ class JumpPointGrid:
         self._rowbits = line_bits(self.blocked)
         self._colbits = line_bits(self.blocked.T)
         #: the landmark cells ``(row, column)`` (empty without landmarks)
-        self.landmarks, self._table, self._tol = choose_landmarks(self.blocked, landmarks)
+        self.landmarks, self._table, self._tol = choose_landmarks(self.blocked, landmarks, 8)
 
     def route(self, start: Sequence[int], goal: Sequence[int]) -> SearchResult:
         """A least-cost route from ``start`` to ``goal`` (cells ``(row, column)``); see
@@ -497,6 +445,9 @@ class JumpPointGrid:
         if state is None or state.n < n:
             state = _State(n)
         s, t = start[0] * cols + start[1], goal[0] * cols + goal[1]
+        backwards = search_from_goal(self._table, s, t)
+        if backwards:  # (see search_from_goal; the route is reversed below)
+            s, t = t, s
         found, n_expanded, n_touched, state.heap = _search(self._flat, rows, cols, self._rowbits, self._colbits, s,
                                                            t, state.straight, state.diagonal, state.parent,
                                                            state.touched, state.heap, self._table, self._tol)
@@ -505,15 +456,17 @@ class JumpPointGrid:
         _clear(state.straight, state.diagonal, state.parent, state.touched, n_touched)
         if n <= REUSE_CELLS:
             _kept.state = state
-        extra = {"n_expanded": int(n_expanded), "n_queued": int(n_touched), "landmarks": len(self.landmarks)}
+        extra = {"n_expanded": int(n_expanded), "n_queued": int(n_touched), "landmarks": len(self.landmarks),
+                 "from_goal": backwards}
         if not found:
             return SearchResult(
                 path=[], cost=float("inf"), found=False, reason=UNREACHABLE, expanded=[], queued=[], distance=None,
                 algorithm="grid_jps", extra=extra,
                 message=f"the goal {goal!r} cannot be reached from the start {start!r}: the search exhausted "
-                f"the {int(n_expanded)} jump points reachable from the start")
+                f"the {int(n_expanded)} jump points reachable from the {'goal' if backwards else 'start'}")
         extra.update(straight=a, diagonal=b)
-        return _result(path=list(map(tuple, path.tolist())), cost=a + _SQRT2 * b, found=True, expanded=[],
+        cells = list(map(tuple, path.tolist()))
+        return _result(path=cells[::-1] if backwards else cells, cost=a + _SQRT2 * b, found=True, expanded=[],
                        queued=[], distance=None, algorithm="grid_jps", extra=extra)
 
 
