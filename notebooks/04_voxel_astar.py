@@ -40,6 +40,7 @@ from uavplan.data import shared_path
 from uavplan.reproduce import save_table
 from uavplan.route import check_route, grid_search, plan_route
 from uavplan.sdk import COMMANDS
+from uavplan.search import LandmarkGrid, grid_astar
 from uavplan.viz import (
     concepts,
     neighbour_voxels,
@@ -213,6 +214,34 @@ for connectivity in (6, 18, 26):
           f"{100 * (1 - lengths[connectivity] / lengths[6]):.1f} % shorter than 6")
 
 # %% [markdown]
+# ## Many routes on one map: landmarks (beyond the thesis)
+# A planner that routes many drones, or one drone many times, in the same building can prepare
+# the map once. `LandmarkGrid` picks a few landmarks far apart (each the voxel farthest from
+# those already picked) and tables the least cost from each to every voxel: one Dijkstra search
+# of the whole map per landmark. For any voxel `n` the triangle inequality gives a lower bound of
+# the cost left to the goal, `|d(L, n) - d(L, goal)|` for every landmark `L`; where walls make
+# routes detour it is much tighter than the straight-line estimate, so A* expands fewer voxels and
+# still returns the least cost. Fifty random routes across the warehouse, 26 neighbours:
+
+# %%
+blocked = warehouse.voxel_map.blocked
+t0 = time.perf_counter()
+prepared = LandmarkGrid(blocked, 26, landmarks=4)
+build_s = time.perf_counter() - t0
+free = np.argwhere(~blocked)
+rng = np.random.default_rng(0)
+pairs = [tuple(tuple(int(v) for v in free[i]) for i in rng.integers(0, len(free), 2)) for _ in range(50)]
+rows = []
+for s, t in pairs:
+    a, b = grid_astar(blocked, s, t, 26), prepared.route(s, t)
+    rows.append({"start": s, "goal": t, "cost": a.cost, "same cost": a.cost == b.cost or abs(a.cost - b.cost) < 1e-9,
+                 "expanded, plain A*": a.n_expanded, "expanded, landmarks": b.n_expanded})
+by_route = pd.DataFrame(rows)
+print(f"landmarks {prepared.landmarks}, built in {build_s:.2f} s")
+print(by_route[["expanded, plain A*", "expanded, landmarks"]].sum().to_string())
+by_route.head()
+
+# %% [markdown]
 # ## What this notebook reproduces
 
 # %%
@@ -238,6 +267,9 @@ tello = routes["tello"]
 assert tello.path[:3] == ((1, 0, 0), (1, 0, 1), (1, 0, 2))  # climbs straight to the 1.25 m layer
 assert tello.path[-2:] == ((4, 1, 1), (4, 1, 0))  # lands from the 0.75 m layer
 assert (tello.cost + 1) * 0.5 == 4.5 and routes["thesis"].cost == tello.cost
+# beyond the thesis: landmarks give the same least cost with fewer voxels expanded
+assert by_route["same cost"].all() and len(prepared.landmarks) == 4
+assert by_route["expanded, landmarks"].sum() < by_route["expanded, plain A*"].sum()
 kernel, reference = timings["kernel"][0], timings["reference"][0]
 assert kernel.path == reference.path and kernel.cost == reference.cost
 assert lengths[26] <= lengths[18] < lengths[6] and math.isclose(lengths[6], 4.5)
