@@ -225,3 +225,8 @@ def test_a_bad_landmark_count_is_one_line(count):
         JumpPointGrid(np.zeros((3, 3), bool), landmarks=count)
     assert "\n" not in str(info.value)
 
+
+
+def test_a_landmark_table_over_2_gib_is_refused_before_any_search():
+    with pytest.raises(InvalidInputError, match=r"landmarks 8: the table for 36,000,000 cells would take 2\.1 GiB"):
+        JumpPointGrid(np.zeros((6000, 6000), bool), landmarks=8)

@@ -404,7 +404,8 @@ class JumpPointGrid:
 
     With ``landmarks=k`` (0 to 32), ``k`` landmarks are chosen and the least cost from each to
     every cell is tabled (:func:`~uavplan.search.kernel.landmarks.choose_landmarks`; ``8 k`` bytes
-    a cell, one Dijkstra search of the whole map each, once). The search then estimates the
+    a cell, one Dijkstra search of the whole map each, once; a table over 2 GiB is refused before
+    any search). The search then estimates the
     remaining cost by the larger of the octile distance and the *differential heuristic*
     ``max_k |d(L_k, n) - d(L_k, goal)|`` (see :mod:`uavplan.search.kernel.landmarks`): still a
     lower bound, so the cost is still the least, but far tighter where walls make routes detour,
@@ -426,11 +427,11 @@ class JumpPointGrid:
             raise InvalidInputError(f"jump point search needs a 2D map, got {blocked.ndim} dimensions")
         self.blocked = blocked.copy()
         self.blocked.flags.writeable = False
+        #: the landmark cells ``(row, column)`` (empty without landmarks)
+        self.landmarks, self._table, self._tol = choose_landmarks(self.blocked, landmarks, 8)
         self._flat = self.blocked.view(np.uint8).reshape(-1)
         self._rowbits = line_bits(self.blocked)
         self._colbits = line_bits(self.blocked.T)
-        #: the landmark cells ``(row, column)`` (empty without landmarks)
-        self.landmarks, self._table, self._tol = choose_landmarks(self.blocked, landmarks, 8)
 
     def route(self, start: Sequence[int], goal: Sequence[int]) -> SearchResult:
         """A least-cost route from ``start`` to ``goal`` (cells ``(row, column)``); see

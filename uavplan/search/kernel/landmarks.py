@@ -43,7 +43,7 @@ MAX_LANDMARKS = 32
 MAX_TABLE_BYTES = 2 << 30
 
 
-def choose_landmarks(blocked: np.ndarray, count: int, connectivity: int
+def choose_landmarks(blocked: np.ndarray, count: int, connectivity: int, max_bytes: int = MAX_TABLE_BYTES
                      ) -> tuple[list[tuple[int, ...]], np.ndarray | None, float]:
     """Up to ``count`` landmarks by farthest-point selection, and their distance table.
 
@@ -63,12 +63,18 @@ def choose_landmarks(blocked: np.ndarray, count: int, connectivity: int
     Raises
     ------
     InvalidInputError
-        ``count`` is not a whole number from 0 to :data:`MAX_LANDMARKS`; a bad connectivity.
+        ``count`` is not a whole number from 0 to :data:`MAX_LANDMARKS`; a bad connectivity; a
+        table larger than ``max_bytes`` (refused before anything is built).
     """
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 0 <= count <= MAX_LANDMARKS:
         raise InvalidInputError(f"landmarks {count!r}: must be a whole number from 0 to {MAX_LANDMARKS}")
     blocked = np.asarray(blocked, dtype=bool)
     _layout(blocked.shape, connectivity)  # a bad ndim or connectivity raises here, before any search
+    needed = 8 * int(count) * blocked.size
+    if needed > max_bytes:
+        raise InvalidInputError(
+            f"landmarks {count}: the table for {blocked.size:,} cells would take {needed / 2**30:.1f} GiB, "
+            f"over max_bytes ({max_bytes / 2**30:.1f} GiB); use fewer landmarks or raise max_bytes")
     free = np.flatnonzero(~blocked.ravel())
     if count == 0 or free.size == 0:
         return [], None, 0.0
@@ -133,7 +139,7 @@ class LandmarkGrid:
     landmarks : int
         1 to :data:`MAX_LANDMARKS` (4 to 8 is typical).
     max_bytes : int
-        The largest table allowed [bytes]; a larger one is refused before anything is built.
+        The largest table allowed [bytes]; a larger one is refused before any search.
 
     Raises
     ------
@@ -156,16 +162,11 @@ class LandmarkGrid:
         _layout(blocked.shape, connectivity)  # a bad ndim or connectivity raises here
         if isinstance(landmarks, bool) or not isinstance(landmarks, (int, np.integer)) or landmarks < 1:
             raise InvalidInputError(f"landmarks {landmarks!r}: must be a whole number from 1 to {MAX_LANDMARKS}")
-        needed = 8 * int(landmarks) * blocked.size
-        if needed > max_bytes:
-            raise InvalidInputError(
-                f"landmarks {landmarks}: the table for {blocked.size:,} cells would take {needed / 2**30:.1f} GiB, "
-                f"over max_bytes ({max_bytes / 2**30:.1f} GiB); use fewer landmarks or raise max_bytes")
         self.blocked = np.ascontiguousarray(blocked).copy()
         self.blocked.flags.writeable = False
         self.connectivity = connectivity
         #: the landmark cells (fewer than asked when every reachable cell is one)
-        self.landmarks, self._table, self._tol = choose_landmarks(self.blocked, landmarks, connectivity)
+        self.landmarks, self._table, self._tol = choose_landmarks(self.blocked, landmarks, connectivity, max_bytes)
 
     def route(self, start: Sequence[int], goal: Sequence[int]) -> SearchResult:
         """A least-cost route from ``start`` to ``goal`` (cells); the result of
