@@ -156,10 +156,20 @@ inline void coords(const Grid& in, int64_t node, int64_t& c0, int64_t& c1, int64
     c0 = node / in.s0; c1 = (node - c0 * in.s0) / in.s1; c2 = node - c0 * in.s0 - c1 * in.s1;
 }
 
-// Binary heap of rows, with pos[cell] = row + 1 (0: not queued) for updates in place.
-struct Heap {
+// The open lists. Each gives push(cell, g, h): queue a cell reached at cost g (a cell already
+// queued has its entry updated), and pop(cell, g): take the first entry off (false when empty).
+
+// Binary heap of rows, with pos[cell] = row + 1 (0: not queued) for updates in place; a new
+// or updated entry gets the next push number.
+struct HeapQueue {
     std::vector<Row> rows;
     int32_t* pos;
+    double seq = 0.0;
+    explicit HeapQueue(size_t n) : pos(static_cast<int32_t*>(std::calloc(n, sizeof(int32_t)))) {
+        if (!pos) fail("out of memory");
+        rows.reserve(4096);
+    }
+    ~HeapQueue() { std::free(pos); }
     void put(size_t i, const Row& r) { rows[i] = r; pos[r.cell] = static_cast<int32_t>(i + 1); }
     size_t sift_up(size_t i, const Row& r) {
         while (i > 0) {
@@ -182,88 +192,46 @@ struct Heap {
         }
         put(i, r);
     }
-};
-
-Result astar_heap(const Input& input, int64_t start, int64_t goal) {
-    const Grid in(input);
-    const size_t n = input.blocked.size();
-    double* __restrict g = static_cast<double*>(std::calloc(n, sizeof(double)));
-    uint8_t* __restrict seen = static_cast<uint8_t*>(std::calloc(n, 1));  // the parent move + 1 (255: start)
-    int32_t* pos = static_cast<int32_t*>(std::calloc(n, sizeof(int32_t)));
-    if (!g || !seen || !pos) fail("out of memory");
-    int64_t gq0, gq1, gq2, q0, q1, q2;
-    coords(in, goal, gq0, gq1, gq2);
-    coords(in, start, q0, q1, q2);
-    Heap heap{{}, pos};
-    heap.rows.reserve(4096);
-    heap.rows.push_back(Row{0.0, heuristic(in.hcode, q0, q1, q2, gq0, gq1, gq2), 0.0, start});
-    pos[start] = 1;
-    seen[start] = 255;
-    size_t size = 1;
-    double seq = 1.0;
-    int64_t expanded = 0;
-    Result out{INFINITY, 0};
-    const size_t k = in.k;
-    while (size > 0) {
-        Row top = heap.rows[0];
-        pos[top.cell] = 0;
-        size_t last = size - 1;
-        if (last > 0) heap.sift_down(0, last, heap.rows[last]);
-        heap.rows.pop_back();
-        size = last;
-        int64_t node = top.cell;
-        if (top.g > g[node]) continue;  // stale
-        ++expanded;
-        if (node == goal) { out.cost = g[node]; break; }
-        int64_t c0, c1, c2;
-        coords(in, node, c0, c1, c2);
-        const uint64_t free = free_moves(in, node, c0, c1, c2);
-        for (size_t m = 0; m < k; ++m) {
-            const uint64_t need = static_cast<uint64_t>(in.need[m]);
-            if ((free & need) != need) continue;
-            const int64_t other = node + in.delta[m];
-            const double new_g = top.g + in.cost[m];
-            if (seen[other] != 0) {
-                if (!(new_g < g[other] - in.eps * new_g)) continue;
-            }
-            g[other] = new_g;
-            seen[other] = static_cast<uint8_t>(m + 1);
-            const double h = heuristic(in.hcode, c0 + in.off0[m], c1 + in.off1[m], c2 + in.off2[m], gq0, gq1, gq2);
-            Row r{new_g, h, seq, other};
-            if (pos[other] > 0) {
-                size_t i = static_cast<size_t>(pos[other] - 1);
-                if (heap.sift_up(i, r) == i) heap.sift_down(i, size, r);
-            } else {
-                heap.rows.push_back(r);
-                heap.sift_up(size, r);
-                ++size;
-            }
-            seq += 1.0;
+    void push(int64_t cell, double g, double h) {
+        const Row r{g, h, seq, cell};
+        seq += 1.0;
+        if (pos[cell] > 0) {
+            const size_t i = static_cast<size_t>(pos[cell] - 1);
+            if (sift_up(i, r) == i) sift_down(i, rows.size(), r);
+        } else {
+            rows.push_back(r);
+            sift_up(rows.size() - 1, r);
         }
     }
-    out.expanded = expanded;
-    std::free(g); std::free(seen); std::free(pos);
-    return out;
-}
+    bool pop(int64_t& cell, double& g) {
+        if (rows.empty()) return false;
+        const Row top = rows[0];
+        pos[top.cell] = 0;
+        const size_t last = rows.size() - 1;
+        if (last > 0) sift_down(0, last, rows[last]);
+        rows.pop_back();
+        cell = top.cell;
+        g = top.g;
+        return true;
+    }
+};
 
 // Unit costs and an integer, consistent heuristic: a step adds 0, 1 or 2 to f, so a ring
 // of 4 f levels, each an array of first-in-first-out lists indexed by h.
-Result astar_bucket(const Input& input, int64_t start, int64_t goal) {
-    const Grid in(input);
-    const size_t n = input.blocked.size();
-    const int64_t levels = 4, width = in.n0 + in.n1 + in.n2 - 2;
-    double* __restrict g = static_cast<double*>(std::calloc(n, sizeof(double)));
-    uint8_t* __restrict seen = static_cast<uint8_t*>(std::calloc(n, 1));
-    if (!g || !seen) fail("out of memory");
-    std::vector<int64_t> head(levels * width, -1), tail(levels * width, -1);
-    std::vector<int64_t> lowest(levels, width), count(levels, 0);
+struct BucketQueue {
+    static constexpr int64_t levels = 4;
+    const int64_t width;
+    int64_t f_now;
+    std::vector<int64_t> head, tail, lowest, count;
     std::vector<int64_t> pool_cell, pool_next;  // entries: cell, next (-1: end)
-    pool_cell.reserve(4096); pool_next.reserve(4096);
-    int64_t free_row = -1;
-    int64_t gq0, gq1, gq2, q0, q1, q2;
-    coords(in, goal, gq0, gq1, gq2);
-    coords(in, start, q0, q1, q2);
-    auto push = [&](int64_t cell, int64_t f, int64_t h) {
+    int64_t free_row = -1, size = 0;
+    BucketQueue(const Grid& in, double h_start)
+        : width(in.n0 + in.n1 + in.n2 - 2), f_now(static_cast<int64_t>(h_start)), head(levels * width, -1),
+          tail(levels * width, -1), lowest(levels, width), count(levels, 0) {
+        pool_cell.reserve(4096); pool_next.reserve(4096);
+    }
+    void push(int64_t cell, double g, double h_real) {
+        const int64_t h = static_cast<int64_t>(h_real), f = static_cast<int64_t>(g) + h;
         int64_t e = free_row;
         if (e >= 0) { free_row = pool_next[e]; pool_cell[e] = cell; pool_next[e] = -1; }
         else { e = static_cast<int64_t>(pool_cell.size()); pool_cell.push_back(cell); pool_next.push_back(-1); }
@@ -272,14 +240,10 @@ Result astar_bucket(const Input& input, int64_t start, int64_t goal) {
         tail[key] = e;
         ++count[lv];
         if (h < lowest[lv]) lowest[lv] = h;
-    };
-    int64_t f_now = static_cast<int64_t>(heuristic(in.hcode, q0, q1, q2, gq0, gq1, gq2));
-    push(start, f_now, f_now);
-    seen[start] = 255;
-    int64_t size = 1, expanded = 0;
-    Result out{INFINITY, 0};
-    const size_t k = in.k;
-    while (size > 0) {
+        ++size;
+    }
+    bool pop(int64_t& cell, double& g) {
+        if (size == 0) return false;
         int64_t lv = f_now % levels;
         while (count[lv] == 0) { ++f_now; lv = f_now % levels; }
         int64_t h = lowest[lv], key = lv * width + h;
@@ -292,8 +256,27 @@ Result astar_bucket(const Input& input, int64_t start, int64_t goal) {
         pool_next[e] = free_row;
         free_row = e;
         --size;
-        const int64_t node = pool_cell[e];
-        const double gi = static_cast<double>(f_now - h);
+        cell = pool_cell[e];
+        g = static_cast<double>(f_now - h);
+        return true;
+    }
+};
+
+// The search, written once for both open lists.
+template <class Queue>
+Result astar(const Grid& in, Queue& queue, int64_t start, int64_t goal, int64_t gq0, int64_t gq1, int64_t gq2,
+             double h_start) {
+    const size_t n = static_cast<size_t>(in.n0 * in.n1 * in.n2);
+    double* __restrict g = static_cast<double*>(std::calloc(n, sizeof(double)));
+    uint8_t* __restrict seen = static_cast<uint8_t*>(std::calloc(n, 1));  // the parent move + 1 (255: start)
+    if (!g || !seen) fail("out of memory");
+    queue.push(start, 0.0, h_start);
+    seen[start] = 255;
+    int64_t expanded = 0, node = 0;
+    double gi = 0.0;
+    Result out{INFINITY, 0};
+    const size_t k = in.k;
+    while (queue.pop(node, gi)) {
         if (gi > g[node]) continue;  // stale
         ++expanded;
         if (node == goal) { out.cost = g[node]; break; }
@@ -310,15 +293,27 @@ Result astar_bucket(const Input& input, int64_t start, int64_t goal) {
             }
             g[other] = new_g;
             seen[other] = static_cast<uint8_t>(m + 1);
-            const int64_t ho = static_cast<int64_t>(
-                heuristic(in.hcode, c0 + in.off0[m], c1 + in.off1[m], c2 + in.off2[m], gq0, gq1, gq2));
-            push(other, static_cast<int64_t>(new_g) + ho, ho);
-            ++size;
+            queue.push(other, new_g, heuristic(in.hcode, c0 + in.off0[m], c1 + in.off1[m], c2 + in.off2[m],
+                                               gq0, gq1, gq2));
         }
     }
     out.expanded = expanded;
     std::free(g); std::free(seen);
     return out;
+}
+
+Result search(const Input& input, const std::string& kind, int64_t start, int64_t goal) {
+    const Grid in(input);
+    int64_t gq0, gq1, gq2, q0, q1, q2;
+    coords(in, goal, gq0, gq1, gq2);
+    coords(in, start, q0, q1, q2);
+    const double h_start = heuristic(in.hcode, q0, q1, q2, gq0, gq1, gq2);
+    if (kind == "heap") {
+        HeapQueue queue(input.blocked.size());
+        return astar(in, queue, start, goal, gq0, gq1, gq2, h_start);
+    }
+    BucketQueue queue(in, h_start);
+    return astar(in, queue, start, goal, gq0, gq1, gq2, h_start);
 }
 
 }  // namespace
@@ -332,7 +327,7 @@ int main(int argc, char** argv) {
     std::ostringstream out;
     for (const Problem& p : in.problems) {
         const auto t0 = std::chrono::steady_clock::now();
-        const Result r = queue == "heap" ? astar_heap(in, p.start, p.goal) : astar_bucket(in, p.start, p.goal);
+        const Result r = search(in, queue, p.start, p.goal);
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         char line[96];
         std::snprintf(line, sizeof line, "%.17g %lld %.9g\n", r.cost, static_cast<long long>(r.expanded), seconds);

@@ -280,3 +280,25 @@ def test_a_kernel_that_never_starts_is_a_zero_that_says_why(course, tmp_path, mo
     assert result.error.startswith("RuntimeError: Kernel died before replying to kernel_info")
     assert result.error.endswith(f"({KERNEL_STARTS} kernel starts)")
     assert result.total == 0
+
+
+def test_a_process_with_threads_grades_in_spawned_workers(course, monkeypatch):
+    """Forking a process whose other threads may hold locks can hang the child (a Jupyter kernel
+    has several threads): then the workers are spawned, and the grade is the same."""
+    import threading
+
+    import uavplan.course.grade as grade_module
+
+    asked = []
+    real = grade_module.get_context
+    monkeypatch.setattr(grade_module, "get_context", lambda method: asked.append(method) or real(method))
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait, daemon=True)
+    other.start()
+    try:
+        [result] = grade_module.grade_submissions([course / "solutions" / "01_grassfire.ipynb"], course, jobs=1)
+    finally:
+        stop.set()
+        other.join()
+    assert asked == ["spawn"]
+    assert result.error == "" and result.total == result.possible > 0

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 
 import numpy as np
 import pytest
@@ -281,11 +282,29 @@ def test_wrong_dimension_or_connectivity(shape, connectivity):
         grid_astar(np.zeros(shape, bool), zero, zero, connectivity)
 
 
-@pytest.mark.parametrize("connectivity", ["26", 26.0, True, [26], None])
-def test_a_connectivity_that_is_not_a_whole_number_is_one_line(connectivity):
-    with pytest.raises(InvalidInputError, match=r"connectivity .*: must be a whole number") as info:
+@pytest.mark.parametrize("connectivity", ["26", True, [26], None, 25.5])
+def test_a_connectivity_that_is_not_one_of_the_numbers_is_one_line(connectivity):
+    with pytest.raises(InvalidInputError, match=rf"connectivity {re.escape(repr(connectivity))} is not valid") as info:
         grid_astar(np.zeros((3, 3, 3), bool), (0, 0, 0), (1, 1, 1), connectivity)
     assert "\n" not in str(info.value)
+
+
+def test_a_whole_number_float_connectivity_is_that_number():
+    """As the reference search takes it (FlightLimits accepts 26.0 too)."""
+    assert grid_astar(np.zeros((3, 3, 3), bool), (0, 0, 0), (1, 1, 1), 26.0).cost == math.sqrt(3)
+
+
+@pytest.mark.parametrize("cell", [(1.5, 0, 0), (math.nan, 0, 0), "111", 5, (0, 0, None)])
+def test_a_cell_that_is_not_whole_numbers_names_the_cell(cell):
+    with pytest.raises(CellError, match=r"goal .* is not a cell index tuple") as info:
+        grid_astar(np.zeros((3, 3, 3), bool), (0, 0, 0), cell, 26)
+    assert "\n" not in str(info.value)
+    with pytest.raises(CellError, match=r"goal .* is not a cell index tuple"):  # the reference search alike
+        astar(GridGraph(np.zeros((3, 3, 3), bool), 26), (0, 0, 0), cell)
+
+
+def test_whole_number_float_cells_are_those_cells():
+    assert grid_astar(np.zeros((3, 3, 3), bool), (0.0, 0.0, 0.0), (2.0, 2.0, 2.0), 26).cost == 2 * math.sqrt(3)
 
 
 @pytest.mark.parametrize("heuristic", ["chebyshev", "Octile", "", None, 3])

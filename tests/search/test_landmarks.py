@@ -160,3 +160,29 @@ def test_an_unreachable_goal_searched_from_the_goal_says_so():
     assert result.extra["from_goal"]  # the goal is nearest no landmark (inf): its side is searched
     assert result.message.startswith(f"the goal (0, 8) cannot be reached from the start {start!r}")
     assert result.message.endswith("the 18 cells reachable from the goal")  # columns 7 and 8, 9 rows
+
+
+@pytest.mark.parametrize("max_bytes", [None, "1", 1.5, math.nan, -1, True])
+def test_a_bad_memory_limit_is_one_line(max_bytes):
+    with pytest.raises(InvalidInputError, match=r"max_bytes .*: must be a whole number of bytes") as info:
+        LandmarkGrid(np.zeros((3, 3), bool), 8, landmarks=1, max_bytes=max_bytes)
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("connectivity", [4, 6])
+def test_the_unit_cost_grids_search_on_the_heap_with_landmarks(connectivity):
+    """The bound is not an integer: the kernel refuses a table with the bucket queue, so a caller
+    that asked for both fails loudly instead of writing outside the buckets' width."""
+    from uavplan.search.kernel import grid as kernel_grid
+
+    shape = (30, 30) if connectivity == 4 else (12, 12, 6)
+    blocked = np.zeros(shape, bool)
+    grid = LandmarkGrid(blocked, connectivity, landmarks=2)
+    end = tuple(n - 1 for n in shape)
+    assert grid.route((0,) * len(shape), end).cost == sum(end)
+    shape3, _strides, offset, cost, need, delta = kernel_grid._layout(shape, connectivity)
+    lists = np.full((4 * (int(shape3.sum()) - 2), 2), -1, np.int64)
+    with pytest.raises(ValueError, match="need the heap"):
+        kernel_grid._k.search(blocked.view(np.uint8).reshape(-1), shape3, 0, 1, delta, offset, cost, need, 1, 0.0,
+                              np.zeros(blocked.size), np.zeros(blocked.size, np.uint8), None, None, lists, None,
+                              np.empty((64, 4)), np.empty((64, 2), np.int64), grid._table, grid._tol)

@@ -15,6 +15,7 @@ import csv
 import json
 import os
 import sys
+import threading
 import warnings
 from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -184,9 +185,13 @@ def grade_submissions(submissions: Sequence[str | os.PathLike], course: str | os
     work = [(str(f.resolve()), ex, str(autograder_zip(course, ex).resolve()))
             for f, ex in ((f, exercise_of(f, manifest)) for f in files)]
     # always in worker processes, also one submission: otter changes the working folder and leaves
-    # its log server's socket open, and neither may happen to the caller's process
-    import_otter()  # imported once here: the forked workers share it
-    context = get_context("fork" if sys.platform == "linux" else "spawn")
+    # its log server's socket open, and neither may happen to the caller's process. Forked workers
+    # share otter imported once here, but a process with threads (a Jupyter kernel, a test runner)
+    # is not forked: a lock another thread held at the fork would stay held in the child for ever.
+    fork = sys.platform == "linux" and threading.active_count() == 1
+    if fork:
+        import_otter()
+    context = get_context("fork" if fork else "spawn")
     with ProcessPoolExecutor(max_workers=min(jobs, len(work)), mp_context=context) as pool:
         results = list(pool.map(_grade_one, *zip(*work)))
     for r, f in zip(results, files):

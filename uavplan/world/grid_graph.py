@@ -22,6 +22,27 @@ from uavplan.errors import CellError, InvalidInputError
 _VALID = {2: (4, 8), 3: (6, 18, 26)}
 
 
+def cell_index(cell, role: str) -> tuple[int, ...]:
+    """``cell`` as a tuple of int: every coordinate a whole number (an int or numpy integer, or a
+    float with no fraction); anything else (1.5, NaN, a string, a number alone) raises
+    :class:`CellError` naming ``role``."""
+    if isinstance(cell, (str, bytes)):
+        raise CellError(f"{role} {cell!r} is not a cell index tuple", cell)
+    try:
+        values = tuple(cell)
+    except TypeError:
+        raise CellError(f"{role} {cell!r} is not a cell index tuple", cell) from None
+    out = []
+    for c in values:
+        if isinstance(c, (int, np.integer)):
+            out.append(int(c))
+        elif isinstance(c, (float, np.floating)) and math.isfinite(c) and float(c).is_integer():
+            out.append(int(c))
+        else:
+            raise CellError(f"{role} {cell!r} is not a cell index tuple: coordinates are whole numbers", cell)
+    return tuple(out)
+
+
 def neighbour_offsets(ndim: int, connectivity: int) -> list[tuple[int, ...]]:
     """Offsets to the neighbours of a cell, in the fixed order the searches try them.
 
@@ -30,7 +51,7 @@ def neighbour_offsets(ndim: int, connectivity: int) -> list[tuple[int, ...]]:
     """
     if connectivity not in _VALID.get(ndim, ()):
         raise InvalidInputError(
-            f"connectivity {connectivity} is not valid for a {ndim}D grid; "
+            f"connectivity {connectivity!r} is not valid for a {ndim}D grid; "
             f"choose one of {_VALID.get(ndim, 'none: only 2D and 3D grids')}"
         )
     axis = [(-1, 0), (0, 1), (1, 0), (0, -1)] if ndim == 2 else [
@@ -96,10 +117,7 @@ class GridGraph:
 
     def check_node(self, cell: tuple[int, ...], role: str) -> None:
         """Raise :class:`CellError` naming ``cell`` when it is outside the grid or blocked."""
-        try:
-            cell = tuple(int(c) for c in cell)
-        except TypeError:
-            raise CellError(f"{role} {cell!r} is not a cell index tuple", cell) from None
+        cell = cell_index(cell, role)
         size = " x ".join(map(str, self.shape))
         if not self.inside(cell):
             raise CellError(f"{role} cell {cell} is outside the {size} grid", cell)

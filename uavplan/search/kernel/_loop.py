@@ -252,6 +252,8 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
         ``status`` is FOUND, EXHAUSTED (no route) or TRACE_FULL (``expanded`` is full:
         call again with a longer one).
     """
+    if table is not None and lists is not None:
+        raise ValueError("landmark bounds are not integers: they need the heap, not the bucket queue")
     n0, n1, n2 = shape[0], shape[1], shape[2]
     s0 = n1 * n2
     s1 = n2

@@ -49,6 +49,7 @@ import dataclasses
 import functools
 import importlib
 import mmap
+import operator
 import threading
 from collections.abc import Sequence
 
@@ -57,7 +58,7 @@ import numpy as np
 from uavplan.errors import InvalidInputError
 from uavplan.search.kernel import _loop as _k
 from uavplan.search.result import UNREACHABLE, SearchResult
-from uavplan.world.grid_graph import GridGraph, neighbour_offsets, step_cost
+from uavplan.world.grid_graph import GridGraph, cell_index, neighbour_offsets, step_cost
 
 HEURISTIC_CODES = {
     "zero": _k.H_ZERO,
@@ -232,10 +233,10 @@ class _Cells(GridGraph):
 def _cell(blocked: np.ndarray, cell, role: str) -> tuple[int, ...]:
     """``cell`` as a tuple of int, if it is a free cell of ``blocked``; otherwise raise
     :meth:`GridGraph.check_node`'s error."""
-    try:
-        out = tuple(map(int, cell))
+    try:  # the fast path: ints and numpy integers only (operator.index refuses 1.5 and "1")
+        out = tuple(map(operator.index, cell)) if not isinstance(cell, (str, bytes)) else ()
     except TypeError:
-        out = ()
+        out = cell_index(cell, role)  # whole-number floats pass; anything else raises CellError
     shape = blocked.shape
     if len(out) == len(shape):
         for c, n in zip(out, shape):
@@ -252,10 +253,12 @@ def _layout(shape: tuple[int, ...], connectivity: int) -> tuple:
     """Per map shape and connectivity: the shape as 3D (a 2D map has a third axis of length
     1), the strides of a flat index [cells] and the moves (offsets, flat index steps, costs,
     bounding-box masks). Raises for a bad ndim or connectivity."""
-    if isinstance(connectivity, bool) or not isinstance(connectivity, (int, np.integer)):
-        raise InvalidInputError(f"connectivity {connectivity!r}: must be a whole number (4 or 8 in 2D; 6, 18 or "
-                                "26 in 3D)")
-    return _cached_layout(tuple(shape), int(connectivity))
+    try:
+        hash(connectivity)
+    except TypeError:  # (a list, an array): not a number at all
+        raise InvalidInputError(
+            f"connectivity {connectivity!r} is not valid: 4 or 8 in 2D; 6, 18 or 26 in 3D") from None
+    return _cached_layout(tuple(shape), connectivity)
 
 
 @functools.lru_cache(maxsize=64)

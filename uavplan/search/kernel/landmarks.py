@@ -54,6 +54,9 @@ def choose_landmarks(blocked: np.ndarray, count: int, connectivity: int, max_byt
     (ties: the first in C order), until ``count`` or until every cell of the part is a landmark.
     Elsewhere the bound proves nothing and the plain heuristic alone guides the search.
 
+    The build takes ``count + 1`` searches of the whole map (one from the part's first cell) and,
+    beside the table's ``8 count`` bytes a cell, about 45 more while it runs.
+
     Returns ``(cells, table, tol)``: ``table[cell, k]`` the least cost [cells] from landmark ``k``
     to the flat (C-order) ``cell`` (inf where unreachable; None for no landmark), float64 so that
     a cell's entries share a cache line; and ``tol``, an upper bound of the rounding in the
@@ -68,6 +71,8 @@ def choose_landmarks(blocked: np.ndarray, count: int, connectivity: int, max_byt
     """
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 0 <= count <= MAX_LANDMARKS:
         raise InvalidInputError(f"landmarks {count!r}: must be a whole number from 0 to {MAX_LANDMARKS}")
+    if isinstance(max_bytes, bool) or not isinstance(max_bytes, (int, np.integer)) or max_bytes < 0:
+        raise InvalidInputError(f"max_bytes {max_bytes!r}: must be a whole number of bytes, 0 or more")
     blocked = np.asarray(blocked, dtype=bool)
     _layout(blocked.shape, connectivity)  # a bad ndim or connectivity raises here, before any search
     needed = 8 * int(count) * blocked.size
@@ -83,19 +88,25 @@ def choose_landmarks(blocked: np.ndarray, count: int, connectivity: int, max_byt
     labels, _n = ndimage.label(~blocked)  # face-connected parts, numbered 1, 2, ...
     largest = int(np.argmax(np.bincount(labels.ravel())[1:])) + 1
     first = np.unravel_index(int(np.argmax(labels.ravel() == largest)), blocked.shape)
+    del labels
     far = _or_minus_one(grid_distances(blocked, first, connectivity).ravel())
     cells: list[tuple[int, ...]] = []
-    columns = []
+    table = np.empty((blocked.size, count))  # filled column by column, no second copy
     nearest = None
     while len(cells) < count:
         at = int(np.argmax(far))
         if far[at] <= 0.0 and cells:
             break  # every reachable cell is a landmark already
         cells.append(tuple(int(v) for v in np.unravel_index(at, blocked.shape)))
-        columns.append(grid_distances(blocked, cells[-1], connectivity).ravel())
-        nearest = columns[-1] if nearest is None else np.minimum(nearest, columns[-1])
+        column = table[:, len(cells) - 1]
+        column[:] = grid_distances(blocked, cells[-1], connectivity).ravel()
+        if nearest is None:
+            nearest = column.copy()
+        else:
+            np.minimum(nearest, column, out=nearest)
         far = _or_minus_one(nearest)
-    table = np.ascontiguousarray(np.stack(columns, axis=1))
+    if len(cells) < count:
+        table = np.ascontiguousarray(table[:, :len(cells)])
     longest = float(np.max(table, where=np.isfinite(table), initial=0.0))
     tol = 4.0 * longest * float(np.spacing(longest)) if longest > 0 else 0.0
     return cells, table, tol
@@ -123,10 +134,12 @@ class LandmarkGrid:
     """A 2D or 3D occupancy map prepared for many least-cost routes: A* with landmarks.
 
     Builds ``landmarks`` landmarks' distance tables once (:func:`choose_landmarks`: one
-    Dijkstra search of the whole map each, then ``8 * landmarks`` bytes a cell); then
+    Dijkstra search of the whole map each and one more, then ``8 * landmarks`` bytes a cell); then
     :meth:`route` is :func:`~uavplan.search.kernel.grid.grid_astar`'s search with the larger of
     its heuristic (``"auto"``) and the landmarks' bound. The cost is ``grid_astar``'s; the cells
-    expanded are far fewer where walls make routes detour, and are not the reference's.
+    expanded are far fewer where walls make routes detour, and are not the reference's. At 4 or
+    6 neighbours the search gives up the O(1) bucket queue of plain A* for a heap (the bound is
+    not an integer), so fewer expansions can still take longer.
 
     The map is copied: changing the array afterwards does not change this grid.
 
@@ -139,7 +152,8 @@ class LandmarkGrid:
     landmarks : int
         1 to :data:`MAX_LANDMARKS` (4 to 8 is typical).
     max_bytes : int
-        The largest table allowed [bytes]; a larger one is refused before any search.
+        The largest table allowed [bytes]; a larger one is refused before any search (the build
+        needs about 45 bytes a cell more while it runs).
 
     Raises
     ------
@@ -160,7 +174,8 @@ class LandmarkGrid:
                  max_bytes: int = MAX_TABLE_BYTES) -> None:
         blocked = np.asarray(blocked, dtype=bool)
         _layout(blocked.shape, connectivity)  # a bad ndim or connectivity raises here
-        if isinstance(landmarks, bool) or not isinstance(landmarks, (int, np.integer)) or landmarks < 1:
+        if (isinstance(landmarks, bool) or not isinstance(landmarks, (int, np.integer))
+                or not 1 <= landmarks <= MAX_LANDMARKS):
             raise InvalidInputError(f"landmarks {landmarks!r}: must be a whole number from 1 to {MAX_LANDMARKS}")
         self.blocked = np.ascontiguousarray(blocked).copy()
         self.blocked.flags.writeable = False
