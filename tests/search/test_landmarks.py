@@ -169,20 +169,37 @@ def test_a_bad_memory_limit_is_one_line(max_bytes):
     assert "\n" not in str(info.value)
 
 
+def comb(rows: int, cols: int, connectivity: int) -> np.ndarray:
+    """Walls from alternate sides every other row: one corridor snaking through the whole map, so
+    the least costs run far past the manhattan distance's largest value (the bucket ring's width)."""
+    blocked = np.zeros((rows, cols) if connectivity == 4 else (rows, cols, 2), bool)
+    for r in range(1, rows - 1, 2):
+        if r % 4 == 1:
+            blocked[r, :-1] = True
+        else:
+            blocked[r, 1:] = True
+    return blocked
+
+
 @pytest.mark.parametrize("connectivity", [4, 6])
-def test_the_unit_cost_grids_search_on_the_heap_with_landmarks(connectivity):
-    """The bound is not an integer: the kernel refuses a table with the bucket queue, so a caller
-    that asked for both fails loudly instead of writing outside the buckets' width."""
+def test_unit_cost_grids_keep_the_bucket_queue_with_a_ring_as_wide_as_the_longest_distance(connectivity):
+    """Landmark bounds are whole numbers at 4 and 6 neighbours (tol 0), so the O(1) bucket queue
+    serves them; its ring must then reach the table's longest distance, far past the map's sides."""
     from uavplan.search.kernel import grid as kernel_grid
 
-    shape = (30, 30) if connectivity == 4 else (12, 12, 6)
-    blocked = np.zeros(shape, bool)
-    grid = LandmarkGrid(blocked, connectivity, landmarks=2)
-    end = tuple(n - 1 for n in shape)
-    assert grid.route((0,) * len(shape), end).cost == sum(end)
-    shape3, _strides, offset, cost, need, delta = kernel_grid._layout(shape, connectivity)
+    blocked = comb(31, 40, connectivity)
+    grid = LandmarkGrid(blocked, connectivity, landmarks=3)
+    assert grid._tol == 0.0 and grid._longest > 4 * sum(blocked.shape)
+    free = np.argwhere(~blocked)
+    rng = np.random.default_rng(2)
+    for _ in range(20):
+        s, t = (tuple(map(int, free[i])) for i in rng.integers(0, len(free), 2))
+        got = grid.route(s, t)
+        assert got.cost == independent_cost(blocked, s, t, connectivity)
+        assert_valid_route(blocked, got.path, got.cost, connectivity)
+    shape3, _strides, offset, cost, need, delta = kernel_grid._layout(blocked.shape, connectivity)
     lists = np.full((4 * (int(shape3.sum()) - 2), 2), -1, np.int64)
-    with pytest.raises(ValueError, match="need the heap"):
+    with pytest.raises(ValueError, match="need the heap"):  # a bound lowered by a margin is no whole number
         kernel_grid._k.search(blocked.view(np.uint8).reshape(-1), shape3, 0, 1, delta, offset, cost, need, 1, 0.0,
                               np.zeros(blocked.size), np.zeros(blocked.size, np.uint8), None, None, lists, None,
-                              np.empty((64, 4)), np.empty((64, 2), np.int64), grid._table, grid._tol)
+                              np.empty((64, 4)), np.empty((64, 2), np.int64), grid._table, 0.5)

@@ -230,9 +230,10 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
                           version without the trace; ``queued`` without
                           ``expanded`` is the list of the cells whose state was written,
                           for :func:`clear`
-    lists : int64[LEVELS * (n0 + n1 + n2 - 2), 2] filled with -1, or None
-                          the bucket queue's lists (integer costs and heuristic only);
-                          ``None`` compiles the heap version
+    lists : int64[LEVELS * width, 2] filled with -1, or None
+                          the bucket queue's lists (integer costs and heuristic only; ``width``
+                          above every h: ``n0 + n1 + n2 - 2`` for manhattan); ``None``
+                          compiles the heap version
     pos : int32[:] or None
                           zeroed; heap mode only: ``pos[cell] - 1`` is the cell's heap row (0:
                           none), so that a cheaper route updates the cell's entry instead of
@@ -243,8 +244,8 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
                           the search only, when it needs more)
     table : float64[n, K] or None, tol : float
                           landmark distances (:func:`landmark_bound`): ``h`` is then the larger
-                          of the heuristic and the bound (heap mode with ``pos`` only); None
-                          compiles the plain version
+                          of the heuristic and the bound; with the bucket queue only for exact
+                          integer distances and ``tol`` 0; None compiles the plain version
 
     Returns
     -------
@@ -252,8 +253,8 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
         ``status`` is FOUND, EXHAUSTED (no route) or TRACE_FULL (``expanded`` is full:
         call again with a longer one).
     """
-    if table is not None and lists is not None:
-        raise ValueError("landmark bounds are not integers: they need the heap, not the bucket queue")
+    if table is not None and lists is not None and tol != 0.0:
+        raise ValueError("landmark bounds lowered by a rounding margin are not integers: they need the heap")
     n0, n1, n2 = shape[0], shape[1], shape[2]
     s0 = n1 * n2
     s1 = n2
@@ -279,7 +280,9 @@ def search(blocked, shape, start, goal, delta, offset, cost, need, hcode, eps, g
     # heap: rows [g, h, seq, cell]
     # buckets: lists[level * width + h] = [head, tail] pool rows (-1: empty);
     # level[L] = [lowest maybe-non-empty h, entries]; pool rows [cell, next]
-    width = n0 + n1 + n2 - 2  # h is at most the sum of (n - 1)
+    # every h is below width: the sum of (n - 1) plus one for the manhattan distance, more for
+    # landmark bounds (the caller sizes ``lists`` to the largest distance in the table)
+    width = n0 + n1 + n2 - 2 if lists is None else lists.shape[0] // LEVELS
     level = np.zeros((LEVELS, 2), np.int64)
     level[:, 0] = width
     free_row = -1  # head of the list of reusable pool rows

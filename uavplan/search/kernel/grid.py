@@ -318,9 +318,16 @@ def _state(n: int) -> _State:
     return state
 
 
-def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm, table=None, tol=0.0) -> SearchResult:
+#: the largest bucket ring a landmark search allocates per call [rows]; beyond it, the heap
+_MAX_BUCKET_ROWS = 1 << 16
+
+
+def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm, table=None, tol=0.0,
+         longest=0.0) -> SearchResult:
     """The search of :func:`grid_astar`; with ``table`` (landmark distances, see
-    :mod:`uavplan.search.kernel.landmarks`) its heuristic is raised to their bound."""
+    :mod:`uavplan.search.kernel.landmarks`, the largest finite one ``longest``) its heuristic is
+    raised to their bound. Unit costs keep the bucket queue when the bound is an exact integer
+    (``tol`` 0) and the ring, as wide as the largest h, stays small."""
     blocked = np.asarray(blocked, dtype=bool)
     shape3, strides, offset, cost, need, delta = _layout(blocked.shape, connectivity)
     name = _heuristic_name(heuristic, connectivity)
@@ -331,8 +338,10 @@ def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm, table=
     t = sum(c * k for c, k in zip(goal, strides))
     args = (flat_map, shape3, s, t, delta, offset, cost, need, _code(name), _tie_margin())
     lists = None  # the open list: a heap, unless every g and h is an integer
-    if table is None and _unit_costs(name, connectivity):
-        lists = np.full((_k.LEVELS * (int(shape3.sum()) - 2), 2), -1, np.int64)
+    if _unit_costs(name, connectivity) and (table is None or tol == 0.0):
+        width = int(shape3.sum()) - 2 if table is None else max(int(shape3.sum()) - 2, int(longest) + 1)
+        if table is None or _k.LEVELS * width <= _MAX_BUCKET_ROWS:
+            lists = np.full((_k.LEVELS * width, 2), -1, np.int64)
     uses_pos = lists is None and (name != "zero" or table is not None)  # A* on the heap: cells improve while queued
     marks = (table, tol)
     n = flat_map.size

@@ -61,7 +61,8 @@ def choose_landmarks(blocked: np.ndarray, count: int, connectivity: int, max_byt
     to the flat (C-order) ``cell`` (inf where unreachable; None for no landmark), float64 so that
     a cell's entries share a cache line; and ``tol``, an upper bound of the rounding in the
     difference of two entries (each is a float sum of at most ``d`` steps, ``d`` the largest
-    entry), which the bound subtracts to stay a lower bound.
+    entry), which the bound subtracts to stay a lower bound; 0 at 4 and 6 neighbours, where every
+    entry is an exact whole number (so the bound is one too, and A* keeps its bucket queue).
 
     Raises
     ------
@@ -109,6 +110,8 @@ def choose_landmarks(blocked: np.ndarray, count: int, connectivity: int, max_byt
         table = np.ascontiguousarray(table[:, :len(cells)])
     longest = float(np.max(table, where=np.isfinite(table), initial=0.0))
     tol = 4.0 * longest * float(np.spacing(longest)) if longest > 0 else 0.0
+    if connectivity in (4, 6):
+        tol = 0.0  # unit steps: every entry is a whole number, summed exactly (below 2**53)
     return cells, table, tol
 
 
@@ -138,8 +141,8 @@ class LandmarkGrid:
     :meth:`route` is :func:`~uavplan.search.kernel.grid.grid_astar`'s search with the larger of
     its heuristic (``"auto"``) and the landmarks' bound. The cost is ``grid_astar``'s; the cells
     expanded are far fewer where walls make routes detour, and are not the reference's. At 4 or
-    6 neighbours the search gives up the O(1) bucket queue of plain A* for a heap (the bound is
-    not an integer), so fewer expansions can still take longer.
+    6 neighbours the bound is a whole number and the search keeps plain A*'s O(1) bucket queue,
+    as wide as the longest tabled distance (up to 16,384; on maps with longer routes, a heap).
 
     The map is copied: changing the array afterwards does not change this grid.
 
@@ -182,6 +185,7 @@ class LandmarkGrid:
         self.connectivity = connectivity
         #: the landmark cells (fewer than asked when every reachable cell is one)
         self.landmarks, self._table, self._tol = choose_landmarks(self.blocked, landmarks, connectivity, max_bytes)
+        self._longest = float(np.max(self._table, where=np.isfinite(self._table), initial=0.0))
 
     def route(self, start: Sequence[int], goal: Sequence[int]) -> SearchResult:
         """A least-cost route from ``start`` to ``goal`` (cells); the result of
@@ -201,7 +205,7 @@ class LandmarkGrid:
         backwards = search_from_goal(self._table, int(flat(start, blocked.shape)), int(flat(goal, blocked.shape)))
         ends = (goal, start) if backwards else (start, goal)
         result = _run(blocked, *ends, self.connectivity, "auto", False, "grid_astar_landmarks", table=self._table,
-                      tol=self._tol)
+                      tol=self._tol, longest=self._longest)
         result.extra.update(landmarks=len(self.landmarks), from_goal=backwards)
         if backwards:
             if result.found:
