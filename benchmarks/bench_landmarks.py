@@ -4,15 +4,18 @@ Run from the repository root::
 
     .venv/bin/python benchmarks/bench_landmarks.py                    # four maps, ~3 min
     .venv/bin/python benchmarks/bench_landmarks.py --maps building-128 --pairs 50 --landmarks 8
+    .venv/bin/python benchmarks/bench_landmarks.py --connectivity 6      # the thesis's six neighbours
 
 For every map (the synthetic building and random maps of ``bench_search3d.py``, and the Warframe
 ``Complex`` map with its published problems), the landmark table is built once (timed apart:
-``build``), then both searches route the same problems, interleaved, one call each: the
+``build``), then both searches route the same problems, interleaved, one call each (26
+neighbours unless ``--connectivity`` says otherwise): the
 corner-to-corner route of ``bench_search3d.py`` (the best case for landmarks: farthest-point
 selection puts landmarks in corners), ``--pairs`` random pairs of free voxels of the landmarks'
 connected part (seeded), and for Warframe the longest problems of its ``.3dscen`` file (as in
-``bench_search3d.py``; their published 26-connected optimum is checked). Both must give the same cost on every
-problem. Printed: median and mean time per route, cells expanded, and the ratio plain / landmarks.
+``bench_search3d.py``; their published 26-connected optimum is checked at 26 neighbours). Both must
+give the same cost on every problem. Printed: median and mean time per route, cells expanded, and the
+ratio plain / landmarks.
 
 Warframe ``A1`` (89 M voxels) is left out: four landmarks' table would take 2.7 GiB, over
 ``LandmarkGrid``'s default limit. Not a test: speed is never asserted.
@@ -51,28 +54,29 @@ def timed(fn, *args):
 def bench(name: str, args) -> None:
     case = load(name, args.warframe)
     blocked = case.blocked
-    build, grid = timed(LandmarkGrid, blocked, 26, args.landmarks)
+    c = args.connectivity
+    build, grid = timed(LandmarkGrid, blocked, c, args.landmarks)
     problems = [(s, t, opt, "listed") for s, t, opt in case.problems]
     reach = np.flatnonzero(np.isfinite(grid._table[:, 0]))  # the landmarks' connected part
     rng = np.random.default_rng(args.seed)
     for a, b in rng.choice(reach, size=(args.pairs, 2)):
         problems.append((tuple(map(int, np.unravel_index(a, blocked.shape))),
                          tuple(map(int, np.unravel_index(b, blocked.shape))), None, "random"))
-    grid_astar(blocked, problems[0][0], problems[0][1], 26)  # compiled code loaded before timing
+    grid_astar(blocked, problems[0][0], problems[0][1], c)  # compiled code loaded before timing
     grid.route(problems[0][0], problems[0][1])
     rows = []
     gc.collect()
     gc.disable()
     try:
         for k, (s, t, opt, kind) in enumerate(problems):
-            order = [("plain", grid_astar, (blocked, s, t, 26)), ("landmarks", grid.route, (s, t))]
+            order = [("plain", grid_astar, (blocked, s, t, c)), ("landmarks", grid.route, (s, t))]
             got = {}
             for label, fn, fargs in order[k % 2:] + order[:k % 2]:  # alternate who goes first
                 got[label] = timed(fn, *fargs)
             (tp, rp), (tl, rl) = got["plain"], got["landmarks"]
             if rp.found != rl.found or (rp.found and abs(rp.cost - rl.cost) > 1e-9 * max(1.0, rp.cost)):
                 raise SystemExit(f"{name}: costs differ on {s} -> {t}: {rp.cost} and {rl.cost}")
-            if opt is not None and abs(rl.cost - opt) > 1e-4 * max(1.0, opt):
+            if opt is not None and c == 26 and abs(rl.cost - opt) > 1e-4 * max(1.0, opt):
                 raise SystemExit(f"{name}: {s} -> {t} cost {rl.cost}, published optimum {opt}")
             rows.append((kind, tp, tl, rp.n_expanded, rl.n_expanded))
     finally:
@@ -98,11 +102,13 @@ def main(argv=None) -> int:
     parser.add_argument("--pairs", type=int, default=30, help="random problems per map")
     parser.add_argument("--warframe", type=int, default=20, help="published problems of Complex")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--connectivity", type=int, default=26, choices=[6, 18, 26])
     args = parser.parse_args(argv)
     model = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name")),
                  platform.processor())
     print(f"{time.strftime('%Y-%m-%d %H:%M', time.gmtime())} UTC; machine: {model}, {os.cpu_count()} cores; "
-          f"load average at start {os.getloadavg()[0]:.2f}; 26-connected, {args.landmarks} landmarks\n")
+          f"load average at start {os.getloadavg()[0]:.2f}; {args.connectivity}-connected, {args.landmarks} "
+          "landmarks\n")
     print("| map | problems | n | build [s] | plain median [ms] | landmarks median [ms] | ratio | "
           "plain mean [ms] | landmarks mean [ms] | ratio | plain expanded (mean) | landmarks expanded (mean) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
