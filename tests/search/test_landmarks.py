@@ -15,7 +15,7 @@ from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 
 from tests.search.test_kernel import assert_valid_route, independent_cost, move_graph, problems
 from uavplan.errors import CellError, InvalidInputError
-from uavplan.search import LandmarkGrid, grid_astar
+from uavplan.search import JumpPointGrid, LandmarkGrid, grid_astar, grid_distances
 from uavplan.search.kernel._loop import landmark_bound
 from uavplan.search.kernel.grid import REUSE_CELLS
 from uavplan.search.kernel.landmarks import MAX_LANDMARKS, choose_landmarks
@@ -203,3 +203,15 @@ def test_unit_cost_grids_keep_the_bucket_queue_with_a_ring_as_wide_as_the_longes
         kernel_grid._k.search(blocked.view(np.uint8).reshape(-1), shape3, 0, 1, delta, offset, cost, need, 1, 0.0,
                               np.zeros(blocked.size), np.zeros(blocked.size, np.uint8), None, None, lists, None,
                               np.empty((64, 4)), np.empty((64, 2), np.int64), grid._table, 0.5)
+
+
+@pytest.mark.parametrize("build", [
+    lambda m: grid_astar(m, (0, 0), (1, 1), 8),
+    lambda m: grid_distances(m, (0, 0), 8),
+    lambda m: JumpPointGrid(m, landmarks=2),
+    lambda m: LandmarkGrid(m, 8, landmarks=2),
+], ids=["grid_astar", "grid_distances", "JumpPointGrid", "LandmarkGrid"])
+def test_a_ragged_map_is_one_line(build):
+    with pytest.raises(InvalidInputError, match="the map is not a rectangular array of occupancy values") as info:
+        build([[0, 1, 0], [0, 0]])
+    assert "\n" not in str(info.value)

@@ -164,7 +164,7 @@ def grid_distances(blocked: np.ndarray, source: Sequence[int], connectivity: int
     >>> [round(float(v), 3) for v in d.ravel()]
     [0.0, 1.0, 2.0, 1.0, 1.414, 2.414]
     """
-    blocked = np.asarray(blocked, dtype=bool)
+    blocked = occupancy(blocked)
     shape3, strides, offset, cost, need, delta = _layout(blocked.shape, connectivity)
     source = _cell(blocked, source, "source")
     flat_map = np.ascontiguousarray(blocked).view(np.uint8).reshape(-1)
@@ -182,6 +182,15 @@ def grid_distances(blocked: np.ndarray, source: Sequence[int], connectivity: int
     out = np.where(parent != 0, g, np.inf)  # parent 0: never reached
     out[s] = 0.0  # (-0.0)
     return out.reshape(blocked.shape)
+
+
+def occupancy(blocked) -> np.ndarray:
+    """``blocked`` as a boolean array (True, or any nonzero value, NaN included: occupied); a map
+    that is no rectangular array (ragged rows, objects) raises :class:`InvalidInputError`."""
+    try:
+        return np.asarray(blocked, dtype=bool)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"the map is not a rectangular array of occupancy values ({exc})") from None
 
 
 def _heuristic_name(heuristic: str, connectivity: int) -> str:
@@ -328,7 +337,7 @@ def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm, table=
     :mod:`uavplan.search.kernel.landmarks`, the largest finite one ``longest``) its heuristic is
     raised to their bound. Unit costs keep the bucket queue when the bound is an exact integer
     (``tol`` 0) and the ring, as wide as the largest h, stays small."""
-    blocked = np.asarray(blocked, dtype=bool)
+    blocked = occupancy(blocked)
     shape3, strides, offset, cost, need, delta = _layout(blocked.shape, connectivity)
     name = _heuristic_name(heuristic, connectivity)
     start = _cell(blocked, start, "start")

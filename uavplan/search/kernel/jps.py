@@ -42,7 +42,7 @@ from uavplan.errors import InvalidInputError
 from uavplan.search.kernel._bits import leading_zeros, trailing_zeros
 from uavplan.search.kernel._jit import inline, jit
 from uavplan.search.kernel._loop import landmark_bound
-from uavplan.search.kernel.grid import _cell, _result
+from uavplan.search.kernel.grid import _cell, _result, occupancy
 from uavplan.search.kernel.landmarks import choose_landmarks, search_from_goal
 from uavplan.search.result import UNREACHABLE, SearchResult
 
@@ -422,7 +422,7 @@ class JumpPointGrid:
     """
 
     def __init__(self, blocked: np.ndarray, landmarks: int = 0) -> None:
-        blocked = np.asarray(blocked, dtype=bool)
+        blocked = occupancy(blocked)
         if blocked.ndim != 2:
             raise InvalidInputError(f"jump point search needs a 2D map, got {blocked.ndim} dimensions")
         self.blocked = blocked.copy()

@@ -35,7 +35,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from uavplan.errors import InvalidInputError
-from uavplan.search.kernel.grid import _cell, _layout, _run, grid_distances
+from uavplan.search.kernel.grid import _cell, _layout, _run, grid_distances, occupancy
 from uavplan.search.result import SearchResult
 
 MAX_LANDMARKS = 32
@@ -74,7 +74,7 @@ def choose_landmarks(blocked: np.ndarray, count: int, connectivity: int, max_byt
         raise InvalidInputError(f"landmarks {count!r}: must be a whole number from 0 to {MAX_LANDMARKS}")
     if isinstance(max_bytes, bool) or not isinstance(max_bytes, (int, np.integer)) or max_bytes < 0:
         raise InvalidInputError(f"max_bytes {max_bytes!r}: must be a whole number of bytes, 0 or more")
-    blocked = np.asarray(blocked, dtype=bool)
+    blocked = occupancy(blocked)
     _layout(blocked.shape, connectivity)  # a bad ndim or connectivity raises here, before any search
     needed = 8 * int(count) * blocked.size
     if needed > max_bytes:
@@ -175,7 +175,7 @@ class LandmarkGrid:
 
     def __init__(self, blocked: np.ndarray, connectivity: int, landmarks: int = 4,
                  max_bytes: int = MAX_TABLE_BYTES) -> None:
-        blocked = np.asarray(blocked, dtype=bool)
+        blocked = occupancy(blocked)
         _layout(blocked.shape, connectivity)  # a bad ndim or connectivity raises here
         if (isinstance(landmarks, bool) or not isinstance(landmarks, (int, np.integer))
                 or not 1 <= landmarks <= MAX_LANDMARKS):
