@@ -40,7 +40,14 @@ import numpy as np
 
 from uavplan.data import path
 from uavplan.fleet import MapfInstance
-from uavplan.search import ALGORITHMS, inadmissible_nodes, replay, run_search
+from uavplan.search import (
+    ALGORITHMS,
+    differential_heuristic,
+    farthest_first,
+    inadmissible_nodes,
+    replay,
+    run_search,
+)
 from uavplan.ui import CBSExplorer, SearchExplorer, SweepExplorer
 from uavplan.viz import figures_dir
 from uavplan.world import GridGraph, OccupancyGrid, PolygonMap, VoxelMap
@@ -124,6 +131,29 @@ for name in lesson.algorithms:
 lesson.set_heuristic("manhattan*3")
 gif = lesson.save_animation(OUT / "11_inadmissible.gif", max_frames=10 if FAST else 40, dpi=60)
 print("animation:", gif)
+
+# %% [markdown]
+# ## A tighter estimate: landmarks
+#
+# An admissible heuristic can also be made *tighter*, and A* then expands fewer cells for the
+# same shortest route. Pick a few landmarks `L` and compute, once, the exact cost from each to
+# every cell. The triangle inequality gives `|d(L, n) - d(L, goal)| <= d(n, goal)` for every
+# cell `n`, so the largest of these (or manhattan, where that is larger) is still admissible.
+# Below, the start sits in a cup that opens away from the goal: manhattan points at the wall,
+# so A* fills the cup first. The landmarks farthest from the start lie behind the goal, beyond
+# the wall, where they tell most.
+
+# %%
+cup = np.zeros((21, 21), bool)
+cup[3:18, 12] = True
+cup[3, 4:13] = cup[17, 4:13] = True
+cup_graph = GridGraph(cup, 4)
+landmarks = farthest_first(cup_graph, 2, (10, 8))
+estimates = {"manhattan": "manhattan", "landmarks": differential_heuristic(cup_graph, landmarks, base="manhattan")}
+in_the_cup = {name: run_search(cup_graph, (10, 8), (12, 18), "astar", heuristic=h) for name, h in estimates.items()}
+print("landmarks:", landmarks)
+for name, r in in_the_cup.items():
+    print(f"A* with {name:<9}: cost {r.cost:g} after {r.n_expanded} expansions")
 
 # %% [markdown]
 # ## A voxel room, one layer at a time
@@ -225,6 +255,10 @@ for name in ALGORITHMS:
 assert over and "NOT admissible" in lesson.admissibility_text
 assert inflated["astar"]["route_cost"] > honest["astar"]["route_cost"] == honest["dijkstra"]["route_cost"] == 18
 assert inflated["astar"]["route_cost"] == 20 and inflated["greedy"] == honest["greedy"]
+# landmarks: the same shortest route (34 moves round the wall), fewer than half the expansions
+assert in_the_cup["landmarks"].cost == in_the_cup["manhattan"].cost == 34
+assert 2 * in_the_cup["landmarks"].n_expanded < in_the_cup["manhattan"].n_expanded
+assert inadmissible_nodes(cup_graph, (12, 18), estimates["landmarks"]) == {}
 assert gif.stat().st_size > 0
 # the voxel room: the routes climb over the wall (to layer 3) and are as short as a plain BFS says
 assert all(max(v[2] for v in voxels.view(n).route) == 3 for n in voxels.algorithms)

@@ -14,6 +14,7 @@ least cost); :func:`grid_distances` (least costs from one cell to every cell);
 :data:`HEURISTICS`, :func:`zero`, :func:`manhattan`, :func:`euclidean`, :func:`octile`,
 :func:`chebyshev`, :func:`scaled`; :func:`admissible_on`, :data:`ADMISSIBLE_ON`,
 :func:`inadmissible_nodes`, :func:`exact_costs_to` (is a heuristic admissible?);
+:func:`differential_heuristic`, :func:`farthest_first` (landmarks, readable);
 :class:`SearchResult`, :class:`TraceEvent`; :func:`line_of_sight` (exact, between cell centres
 of a 2D or 3D occupancy array, :data:`CORNER_RULES`); :func:`theta_star`, :func:`lazy_theta_star`
 (any-angle routes on occupancy grids, :data:`ANY_ANGLE`); :func:`jump_point_search` (readable,
@@ -34,6 +35,7 @@ and lazy_theta, and on 8-connected 2D grids :data:`JUMP_POINT`'s jps) with one e
 """
 
 from uavplan.search.astar import astar
+from uavplan.search.differential import differential_heuristic, farthest_first
 from uavplan.search.dijkstra import dijkstra
 from uavplan.search.grassfire import grassfire
 from uavplan.search.heuristics import (
@@ -62,7 +64,8 @@ from uavplan.search.theta import ANY_ANGLE, lazy_theta_star, theta_star
 __all__ = [
     "ADMISSIBLE_ON", "ALGORITHMS", "ANY_ANGLE", "CORNER_RULES", "HEURISTICS", "JUMP_POINT", "JumpPointGrid",
     "LandmarkGrid", "Replay", "SearchResult", "Snapshot", "TraceEvent", "admissible_on", "astar", "chebyshev",
-    "dijkstra", "euclidean", "exact_costs_to", "grassfire", "grid_astar", "grid_dijkstra", "grid_distances", "grid_jps",
+    "differential_heuristic", "dijkstra", "euclidean", "exact_costs_to", "farthest_first", "grassfire", "grid_astar",
+    "grid_dijkstra", "grid_distances", "grid_jps",
     "inadmissible_nodes", "jump_point_search",
     "lazy_theta_star", "line_of_sight", "manhattan", "octile", "replay", "run_search", "scaled", "theta_star", "zero",
 ]
