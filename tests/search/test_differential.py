@@ -106,3 +106,28 @@ def test_a_bad_landmark_count_is_one_line(count):
 def test_no_landmark_is_refused():
     with pytest.raises(InvalidInputError, match="at least one landmark"):
         differential_heuristic(GridGraph(np.zeros((3, 3), bool), 4), [])
+
+
+def test_a_neighbours_function_must_say_it_is_symmetric():
+    """Costs to a landmark are found by searching the edges backwards, which only a symmetric
+    function graph (or a networkx DiGraph's predecessors) allows: a one-way function graph
+    would get a bound above the true cost (here 6 against 2)."""
+    one_way = {"s": [("n", 1.0), ("m", 1.0)], "n": [("g", 1.0)], "m": [("g", 5.0)], "g": [("n", 10.0)],
+               "L": [("g", 1.0)]}
+    with pytest.raises(InvalidInputError, match="say symmetric=True"):
+        differential_heuristic(lambda x: one_way[x], ["L"])
+    directed = nx.DiGraph()
+    directed.add_weighted_edges_from((u, v, w) for u, out in one_way.items() for v, w in out)
+    h = differential_heuristic(directed, ["L"])
+    assert inadmissible_nodes(directed, "g", h) == {}
+    assert astar(directed, "s", "g", heuristic=h).cost == 2.0
+    ring = {0: [(1, 1.0), (3, 2.0)], 1: [(0, 1.0), (2, 1.0)], 2: [(1, 1.0), (3, 1.0)], 3: [(2, 1.0), (0, 2.0)]}
+    h = differential_heuristic(lambda x: ring[x], [0], symmetric=True)
+    assert h(2, 0) == 2.0 and inadmissible_nodes(lambda x: ring[x], 0, h) == {}
+
+
+def test_a_landmark_outside_the_graph_is_named_as_a_landmark():
+    with pytest.raises(InvalidInputError, match="landmark node 5 is not in the graph"):
+        differential_heuristic(nx.path_graph(3), [5])
+    with pytest.raises(InvalidInputError, match="symmetric=False, but the graph is undirected"):
+        differential_heuristic(nx.path_graph(3), [0], symmetric=False)

@@ -349,3 +349,16 @@ def test_jit_falls_back_to_a_temporary_cache_folder(monkeypatch, tmp_path):
 
 def _add_one(x):
     return x + 1
+
+
+def test_the_reference_search_names_a_float_cell_instead_of_failing_on_it():
+    """The compiled search takes whole-number floats; the reference's nodes are tuples of int."""
+    with pytest.raises(CellError, match=r"start \(1\.0, 2\.0\): the reference searches take cells as tuples of int; "
+                                        r"pass \(1, 2\)"):
+        astar(GridGraph(np.zeros((4, 5), bool), 4), (1.0, 2.0), (3, 4))
+    assert grid_astar(np.zeros((4, 5), bool), (1.0, 2.0), (3, 4), 4).cost == 4.0
+
+
+def test_a_ragged_map_is_one_line_for_the_reference_grid_too():
+    with pytest.raises(InvalidInputError, match="the map is not a rectangular array of occupancy values"):
+        GridGraph([[0, 1, 0], [0, 0]], 4)

@@ -167,7 +167,9 @@ def grade_submissions(submissions: Sequence[str | os.PathLike], course: str | os
         A folder made by :func:`uavplan.course.build.build_course`.
     jobs : int
         Submissions graded at once (each in its own process and kernel; three keep two cores busy, since
-        a kernel also waits on its start and its messages).
+        a kernel also waits on its start and its messages). The workers are forked, or spawned when
+        the calling process runs threads (a Jupyter kernel does): a script that runs threads and
+        grades must then call this under ``if __name__ == "__main__":``, as spawned workers import it.
 
     Raises
     ------

@@ -24,17 +24,32 @@ from __future__ import annotations
 from collections.abc import Hashable, Sequence
 from typing import Any
 
+import numpy as np
+
 from uavplan.errors import InvalidInputError
-from uavplan.search.graphs import NetworkxGraph, as_graph
+from uavplan.search.graphs import FunctionGraph, NetworkxGraph, as_graph
 from uavplan.search.heuristics import Heuristic, exact_costs_to, resolve
 
 __all__ = ["differential_heuristic", "farthest_first"]
 
 
-def _symmetric(graph: Any) -> bool:
-    """Whether the graph's edges cost the same both ways (grids, roadmaps, undirected networkx)."""
+def _symmetric(graph: Any, symmetric: bool | None) -> bool:
+    """Whether the graph's edges cost the same both ways: grids and undirected networkx graphs do,
+    directed networkx graphs do not; of a neighbours function only the caller knows."""
     g = as_graph(graph)
-    return not (isinstance(g, NetworkxGraph) and g.graph.is_directed())
+    if isinstance(g, NetworkxGraph):
+        known = not g.graph.is_directed()
+    elif isinstance(g, FunctionGraph):
+        if symmetric is None:
+            raise InvalidInputError("a neighbours function: say symmetric=True if every edge costs the same both "
+                                    "ways (the landmarks' costs are found by searching the edges backwards); a "
+                                    "directed one needs a networkx.DiGraph")
+        known = bool(symmetric)
+    else:
+        known = True  # grids, voxel maps: moves cost the same both ways
+    if symmetric is not None and bool(symmetric) != known and not isinstance(g, FunctionGraph):
+        raise InvalidInputError(f"symmetric={symmetric!r}, but the graph is {'un' if known else ''}directed")
+    return known
 
 
 def farthest_first(graph: Any, count: int, first: Hashable) -> list[Hashable]:
@@ -47,7 +62,7 @@ def farthest_first(graph: Any, count: int, first: Hashable) -> list[Hashable]:
     >>> farthest_first(GridGraph(np.zeros((3, 4), bool), 4), 2, (1, 1))
     [(0, 3), (2, 0)]
     """
-    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise InvalidInputError(f"landmarks {count!r}: must be a whole number, 1 or more")
     far = exact_costs_to(graph, first)
     chosen: list[Hashable] = []
@@ -64,15 +79,18 @@ def farthest_first(graph: Any, count: int, first: Hashable) -> list[Hashable]:
     return chosen
 
 
-def differential_heuristic(graph: Any, landmarks: Sequence[Hashable], base: str | Heuristic | None = None
-                           ) -> Heuristic:
+def differential_heuristic(graph: Any, landmarks: Sequence[Hashable], base: str | Heuristic | None = None,
+                           symmetric: bool | None = None) -> Heuristic:
     """``h(node, goal)``: the largest lower bound the ``landmarks`` give of the cost from ``node``
     to ``goal`` (see the module docstring), or ``base``'s estimate where that is larger (a name of
     :data:`~uavplan.search.heuristics.HEURISTICS` on grid cells, or a function; None: 0).
 
     One exact Dijkstra per landmark, made here; the function then only looks costs up. On a
-    directed graph only the bound ``d(n, L) - d(goal, L)`` holds, and only it is used. The larger
-    of two admissible estimates is admissible, and of two consistent ones consistent.
+    directed graph (a :class:`networkx.DiGraph`) only the bound ``d(n, L) - d(goal, L)`` holds, and
+    only it is used. The larger of two admissible estimates is admissible, and of two consistent
+    ones consistent. A neighbours function must say ``symmetric=True`` (its edges are searched
+    backwards to find the costs to each landmark); a directed one is refused, as a networkx
+    DiGraph serves.
 
     >>> import numpy as np
     >>> from uavplan.world import GridGraph
@@ -83,8 +101,12 @@ def differential_heuristic(graph: Any, landmarks: Sequence[Hashable], base: str 
     landmarks = list(landmarks)
     if not landmarks:
         raise InvalidInputError("differential_heuristic needs at least one landmark")
-    both_ways = _symmetric(graph)
+    both_ways = _symmetric(graph, symmetric)
     floor = resolve(base)
+    check = getattr(as_graph(graph), "check_node", None)
+    for lm in landmarks:
+        if check is not None:
+            check(lm, "landmark")
     to_landmark = [exact_costs_to(graph, lm) for lm in landmarks]  # d(n, L) for every n that reaches L
 
     def differential(node: Hashable, goal: Hashable) -> float:

@@ -22,6 +22,15 @@ from uavplan.errors import CellError, InvalidInputError
 _VALID = {2: (4, 8), 3: (6, 18, 26)}
 
 
+def occupancy(blocked) -> np.ndarray:
+    """``blocked`` as a boolean array (True, or any nonzero value, NaN included: occupied); a map
+    that is no rectangular array (ragged rows, objects) raises :class:`InvalidInputError`."""
+    try:
+        return np.asarray(blocked, dtype=bool)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"the map is not a rectangular array of occupancy values ({exc})") from None
+
+
 def cell_index(cell, role: str) -> tuple[int, ...]:
     """``cell`` as a tuple of int: every coordinate a whole number (an int or numpy integer, or a
     float with no fraction); anything else (1.5, NaN, a string, a number alone) raises
@@ -34,7 +43,9 @@ def cell_index(cell, role: str) -> tuple[int, ...]:
         raise CellError(f"{role} {cell!r} is not a cell index tuple", cell) from None
     out = []
     for c in values:
-        if isinstance(c, (int, np.integer)):
+        if isinstance(c, np.ndarray) and c.ndim == 0:
+            c = c.item()
+        if isinstance(c, (int, np.integer, np.bool_)):
             out.append(int(c))
         elif isinstance(c, (float, np.floating)) and math.isfinite(c) and float(c).is_integer():
             out.append(int(c))
@@ -88,7 +99,7 @@ class GridGraph:
     """
 
     def __init__(self, blocked: np.ndarray, connectivity: int) -> None:
-        self.blocked = np.asarray(blocked, dtype=bool)
+        self.blocked = occupancy(blocked)
         self.shape = self.blocked.shape
         self.connectivity = connectivity
         self.offsets = neighbour_offsets(self.blocked.ndim, connectivity)
@@ -117,7 +128,11 @@ class GridGraph:
 
     def check_node(self, cell: tuple[int, ...], role: str) -> None:
         """Raise :class:`CellError` naming ``cell`` when it is outside the grid or blocked."""
+        given = cell
         cell = cell_index(cell, role)
+        if any(not isinstance(c, (int, np.integer)) for c in given):  # (the compiled searches take them)
+            raise CellError(f"{role} {given!r}: the reference searches take cells as tuples of int; "
+                            f"pass {cell!r}", cell)
         size = " x ".join(map(str, self.shape))
         if not self.inside(cell):
             raise CellError(f"{role} cell {cell} is outside the {size} grid", cell)

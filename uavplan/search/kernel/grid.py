@@ -58,7 +58,7 @@ import numpy as np
 from uavplan.errors import InvalidInputError
 from uavplan.search.kernel import _loop as _k
 from uavplan.search.result import UNREACHABLE, SearchResult
-from uavplan.world.grid_graph import GridGraph, cell_index, neighbour_offsets, step_cost
+from uavplan.world.grid_graph import GridGraph, cell_index, neighbour_offsets, occupancy, step_cost
 
 HEURISTIC_CODES = {
     "zero": _k.H_ZERO,
@@ -182,15 +182,6 @@ def grid_distances(blocked: np.ndarray, source: Sequence[int], connectivity: int
     out = np.where(parent != 0, g, np.inf)  # parent 0: never reached
     out[s] = 0.0  # (-0.0)
     return out.reshape(blocked.shape)
-
-
-def occupancy(blocked) -> np.ndarray:
-    """``blocked`` as a boolean array (True, or any nonzero value, NaN included: occupied); a map
-    that is no rectangular array (ragged rows, objects) raises :class:`InvalidInputError`."""
-    try:
-        return np.asarray(blocked, dtype=bool)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"the map is not a rectangular array of occupancy values ({exc})") from None
 
 
 def _heuristic_name(heuristic: str, connectivity: int) -> str:

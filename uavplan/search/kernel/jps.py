@@ -42,9 +42,10 @@ from uavplan.errors import InvalidInputError
 from uavplan.search.kernel._bits import leading_zeros, trailing_zeros
 from uavplan.search.kernel._jit import inline, jit
 from uavplan.search.kernel._loop import landmark_bound
-from uavplan.search.kernel.grid import _cell, _result, occupancy
+from uavplan.search.kernel.grid import _cell, _result
 from uavplan.search.kernel.landmarks import choose_landmarks, search_from_goal
 from uavplan.search.result import UNREACHABLE, SearchResult
+from uavplan.world.grid_graph import occupancy
 
 _SQRT2 = math.sqrt(2.0)
 _C2 = math.sqrt(2.0) - 1.0

@@ -35,8 +35,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from uavplan.errors import InvalidInputError
-from uavplan.search.kernel.grid import _cell, _layout, _run, grid_distances, occupancy
+from uavplan.search.kernel.grid import _cell, _layout, _run, grid_distances
 from uavplan.search.result import SearchResult
+from uavplan.world.grid_graph import occupancy
 
 MAX_LANDMARKS = 32
 #: the largest table a LandmarkGrid builds unless told otherwise [bytes]
