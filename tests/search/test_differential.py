@@ -131,3 +131,10 @@ def test_a_landmark_outside_the_graph_is_named_as_a_landmark():
         differential_heuristic(nx.path_graph(3), [5])
     with pytest.raises(InvalidInputError, match="symmetric=False, but the graph is undirected"):
         differential_heuristic(nx.path_graph(3), [0], symmetric=False)
+
+
+def test_a_neighbours_function_said_to_be_directed_is_refused():
+    """Its costs to a landmark would come from searching the edges forwards from the landmark."""
+    ring = {0: [(1, 1.0)], 1: [(0, 1.0)]}
+    with pytest.raises(InvalidInputError, match="say symmetric=True"):
+        differential_heuristic(lambda x: ring[x], [0], symmetric=False)

@@ -362,3 +362,9 @@ def test_the_reference_search_names_a_float_cell_instead_of_failing_on_it():
 def test_a_ragged_map_is_one_line_for_the_reference_grid_too():
     with pytest.raises(InvalidInputError, match="the map is not a rectangular array of occupancy values"):
         GridGraph([[0, 1, 0], [0, 0]], 4)
+
+
+def test_a_float_cell_given_as_a_generator_is_named_too():
+    """The check reads the coordinates once: a generator is not consumed before its type is seen."""
+    with pytest.raises(CellError, match=r"the reference searches take cells as tuples of int; pass \(1, 2\)"):
+        astar(GridGraph(np.zeros((4, 5), bool), 4), (c for c in (1.0, 2.0)), (3, 4))

@@ -40,14 +40,14 @@ def _symmetric(graph: Any, symmetric: bool | None) -> bool:
     if isinstance(g, NetworkxGraph):
         known = not g.graph.is_directed()
     elif isinstance(g, FunctionGraph):
-        if symmetric is None:
+        if not symmetric:  # None, or False: a directed function graph cannot be searched backwards
             raise InvalidInputError("a neighbours function: say symmetric=True if every edge costs the same both "
                                     "ways (the landmarks' costs are found by searching the edges backwards); a "
                                     "directed one needs a networkx.DiGraph")
-        known = bool(symmetric)
+        known = True
     else:
         known = True  # grids, voxel maps: moves cost the same both ways
-    if symmetric is not None and bool(symmetric) != known and not isinstance(g, FunctionGraph):
+    if symmetric is not None and bool(symmetric) != known:
         raise InvalidInputError(f"symmetric={symmetric!r}, but the graph is {'un' if known else ''}directed")
     return known
 

@@ -31,10 +31,11 @@ def occupancy(blocked) -> np.ndarray:
         raise InvalidInputError(f"the map is not a rectangular array of occupancy values ({exc})") from None
 
 
-def cell_index(cell, role: str) -> tuple[int, ...]:
+def cell_index(cell, role: str, ints_only: bool = False) -> tuple[int, ...]:
     """``cell`` as a tuple of int: every coordinate a whole number (an int or numpy integer, or a
     float with no fraction); anything else (1.5, NaN, a string, a number alone) raises
-    :class:`CellError` naming ``role``."""
+    :class:`CellError` naming ``role``. With ``ints_only`` a coordinate that is not an int or a
+    numpy integer (as the reference searches need: their nodes are the tuples given) raises too."""
     if isinstance(cell, (str, bytes)):
         raise CellError(f"{role} {cell!r} is not a cell index tuple", cell)
     try:
@@ -42,7 +43,9 @@ def cell_index(cell, role: str) -> tuple[int, ...]:
     except TypeError:
         raise CellError(f"{role} {cell!r} is not a cell index tuple", cell) from None
     out = []
+    exact = True
     for c in values:
+        exact = exact and isinstance(c, (int, np.integer))
         if isinstance(c, np.ndarray) and c.ndim == 0:
             c = c.item()
         if isinstance(c, (int, np.integer, np.bool_)):
@@ -51,6 +54,9 @@ def cell_index(cell, role: str) -> tuple[int, ...]:
             out.append(int(c))
         else:
             raise CellError(f"{role} {cell!r} is not a cell index tuple: coordinates are whole numbers", cell)
+    if ints_only and not exact:
+        raise CellError(f"{role} {cell!r}: the reference searches take cells as tuples of int; pass {tuple(out)!r}",
+                        tuple(out))
     return tuple(out)
 
 
@@ -128,11 +134,7 @@ class GridGraph:
 
     def check_node(self, cell: tuple[int, ...], role: str) -> None:
         """Raise :class:`CellError` naming ``cell`` when it is outside the grid or blocked."""
-        given = cell
-        cell = cell_index(cell, role)
-        if any(not isinstance(c, (int, np.integer)) for c in given):  # (the compiled searches take them)
-            raise CellError(f"{role} {given!r}: the reference searches take cells as tuples of int; "
-                            f"pass {cell!r}", cell)
+        cell = cell_index(cell, role, ints_only=True)  # (the compiled searches take whole-number floats)
         size = " x ".join(map(str, self.shape))
         if not self.inside(cell):
             raise CellError(f"{role} cell {cell} is outside the {size} grid", cell)
