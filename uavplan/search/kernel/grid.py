@@ -169,9 +169,7 @@ def grid_distances(blocked: np.ndarray, source: Sequence[int], connectivity: int
     source = _cell(blocked, source, "source")
     flat_map = np.ascontiguousarray(blocked).view(np.uint8).reshape(-1)
     s = sum(c * k for c, k in zip(source, strides))
-    lists = None
-    if _unit_costs("zero", connectivity):
-        lists = np.full((_k.LEVELS * (int(shape3.sum()) - 2), 2), -1, np.int64)
+    lists = _bucket_lists(int(shape3.sum()) - 2) if _unit_costs("zero", connectivity) else None
     n = flat_map.size
     g = np.zeros(n, np.float64)
     parent = np.zeros(n, np.uint8)
@@ -182,6 +180,11 @@ def grid_distances(blocked: np.ndarray, source: Sequence[int], connectivity: int
     out = np.where(parent != 0, g, np.inf)  # parent 0: never reached
     out[s] = 0.0  # (-0.0)
     return out.reshape(blocked.shape)
+
+
+def _bucket_lists(width: int) -> np.ndarray:
+    """The bucket queue's empty lists for h below ``width`` (``LEVELS`` f levels; see ``_loop.search``)."""
+    return np.full((_k.LEVELS * width, 2), -1, np.int64)
 
 
 def _heuristic_name(heuristic: str, connectivity: int) -> str:
@@ -339,9 +342,11 @@ def _run(blocked, start, goal, connectivity, heuristic, trace, algorithm, table=
     args = (flat_map, shape3, s, t, delta, offset, cost, need, _code(name), _tie_margin())
     lists = None  # the open list: a heap, unless every g and h is an integer
     if _unit_costs(name, connectivity) and (table is None or tol == 0.0):
-        width = int(shape3.sum()) - 2 if table is None else max(int(shape3.sum()) - 2, int(longest) + 1)
-        if table is None or _k.LEVELS * width <= _MAX_BUCKET_ROWS:
-            lists = np.full((_k.LEVELS * width, 2), -1, np.int64)
+        width = int(shape3.sum()) - 2  # manhattan's largest h, plus one
+        if table is None:
+            lists = _bucket_lists(width)
+        elif _k.LEVELS * max(width, int(longest) + 1) <= _MAX_BUCKET_ROWS:
+            lists = _bucket_lists(max(width, int(longest) + 1))
     uses_pos = lists is None and (name != "zero" or table is not None)  # A* on the heap: cells improve while queued
     marks = (table, tol)
     n = flat_map.size

@@ -405,14 +405,13 @@ class JumpPointGrid:
 
     With ``landmarks=k`` (0 to 32), ``k`` landmarks are chosen and the least cost from each to
     every cell is tabled (:func:`~uavplan.search.kernel.landmarks.choose_landmarks`; ``8 k`` bytes
-    a cell, one Dijkstra search of the whole map each, once; a table over 2 GiB is refused before
-    any search). The search then estimates the
-    remaining cost by the larger of the octile distance and the *differential heuristic*
-    ``max_k |d(L_k, n) - d(L_k, goal)|`` (see :mod:`uavplan.search.kernel.landmarks`): still a
-    lower bound, so the cost is still the least, but far tighter where walls make routes detour,
-    so far fewer jump points are expanded. With landmarks the search runs from the goal when the
-    nearest landmark is nearer the start (``extra["from_goal"]``; the route is given from the
-    start either way).
+    a cell, ``k + 1`` Dijkstra searches of the whole map, once; a table over 2 GiB is refused
+    before any search). The search then estimates the remaining cost by the larger of the octile
+    distance and the *differential heuristic* ``max_k |d(L_k, n) - d(L_k, goal)|`` (see
+    :mod:`uavplan.search.kernel.landmarks`): still a lower bound, so the cost is still the least,
+    but far tighter where walls make routes detour, so far fewer jump points are expanded. With
+    landmarks the search runs from the goal when the nearest landmark is nearer the start
+    (``extra["from_goal"]``; the route is given from the start either way).
 
     Examples
     --------

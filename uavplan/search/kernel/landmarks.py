@@ -44,6 +44,12 @@ MAX_LANDMARKS = 32
 MAX_TABLE_BYTES = 2 << 30
 
 
+def _check_count(count, low: int) -> None:
+    """``count`` landmarks: a whole number from ``low`` to :data:`MAX_LANDMARKS`."""
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not low <= count <= MAX_LANDMARKS:
+        raise InvalidInputError(f"landmarks {count!r}: must be a whole number from {low} to {MAX_LANDMARKS}")
+
+
 def choose_landmarks(blocked: np.ndarray, count: int, connectivity: int, max_bytes: int = MAX_TABLE_BYTES
                      ) -> tuple[list[tuple[int, ...]], np.ndarray | None, float]:
     """Up to ``count`` landmarks by farthest-point selection, and their distance table.
@@ -71,8 +77,7 @@ def choose_landmarks(blocked: np.ndarray, count: int, connectivity: int, max_byt
         ``count`` is not a whole number from 0 to :data:`MAX_LANDMARKS`; a bad connectivity; a
         table larger than ``max_bytes`` (refused before anything is built).
     """
-    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 0 <= count <= MAX_LANDMARKS:
-        raise InvalidInputError(f"landmarks {count!r}: must be a whole number from 0 to {MAX_LANDMARKS}")
+    _check_count(count, 0)
     if isinstance(max_bytes, bool) or not isinstance(max_bytes, (int, np.integer)) or max_bytes < 0:
         raise InvalidInputError(f"max_bytes {max_bytes!r}: must be a whole number of bytes, 0 or more")
     blocked = occupancy(blocked)
@@ -178,9 +183,7 @@ class LandmarkGrid:
                  max_bytes: int = MAX_TABLE_BYTES) -> None:
         blocked = occupancy(blocked)
         _layout(blocked.shape, connectivity)  # a bad ndim or connectivity raises here
-        if (isinstance(landmarks, bool) or not isinstance(landmarks, (int, np.integer))
-                or not 1 <= landmarks <= MAX_LANDMARKS):
-            raise InvalidInputError(f"landmarks {landmarks!r}: must be a whole number from 1 to {MAX_LANDMARKS}")
+        _check_count(landmarks, 1)
         self.blocked = np.ascontiguousarray(blocked).copy()
         self.blocked.flags.writeable = False
         self.connectivity = connectivity
