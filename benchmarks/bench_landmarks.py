@@ -64,35 +64,49 @@ def bench(name: str, args) -> None:
                          tuple(map(int, np.unravel_index(b, blocked.shape))), None, "random"))
     grid_astar(blocked, problems[0][0], problems[0][1], c)  # compiled code loaded before timing
     grid.route(problems[0][0], problems[0][1])
+    rows = interleaved(name, problems, lambda s, t: (grid_astar, (blocked, s, t, c), grid.route, (s, t)),
+                       check_optimum=c == 26)
+    for what, n, (tp, tl, ep, el) in by_kind(name, rows):
+        print(f"| {name} | {what} | {n} | {build:.1f} | {np.median(tp) * 1e3:.1f} | "
+              f"{np.median(tl) * 1e3:.1f} | {np.median(tp) / np.median(tl):.1f} | {tp.mean() * 1e3:.1f} | "
+              f"{tl.mean() * 1e3:.1f} | {tp.mean() / tl.mean():.1f} | {int(ep.mean()):,} | {int(el.mean()):,} |",
+              flush=True)
+
+
+def interleaved(name: str, problems: list, calls, check_optimum: bool = True) -> list:
+    """Each problem ``(start, goal, optimum or None, kind)`` solved by both searches of
+    ``calls(start, goal) -> (fn_a, args_a, fn_b, args_b)``, one call each, who goes first
+    alternating, the garbage collector paused. Both must give the same cost, and the published
+    optimum where one is given (``check_optimum``); else the run stops. Rows ``(kind, seconds a,
+    seconds b, expanded a, expanded b)``."""
     rows = []
     gc.collect()
     gc.disable()
     try:
         for k, (s, t, opt, kind) in enumerate(problems):
-            order = [("plain", grid_astar, (blocked, s, t, c)), ("landmarks", grid.route, (s, t))]
-            got = {}
-            for label, fn, fargs in order[k % 2:] + order[:k % 2]:  # alternate who goes first
-                got[label] = timed(fn, *fargs)
-            (tp, rp), (tl, rl) = got["plain"], got["landmarks"]
-            if rp.found != rl.found or (rp.found and abs(rp.cost - rl.cost) > 1e-9 * max(1.0, rp.cost)):
-                raise SystemExit(f"{name}: costs differ on {s} -> {t}: {rp.cost} and {rl.cost}")
-            if opt is not None and c == 26 and abs(rl.cost - opt) > 1e-4 * max(1.0, opt):
-                raise SystemExit(f"{name}: {s} -> {t} cost {rl.cost}, published optimum {opt}")
-            rows.append((kind, tp, tl, rp.n_expanded, rl.n_expanded))
+            fa, aa, fb, ab = calls(s, t)
+            if k % 2:
+                (tb, rb), (ta, ra) = timed(fb, *ab), timed(fa, *aa)
+            else:
+                (ta, ra), (tb, rb) = timed(fa, *aa), timed(fb, *ab)
+            if ra.found != rb.found or (ra.found and abs(ra.cost - rb.cost) > 1e-9 * max(1.0, ra.cost)):
+                raise SystemExit(f"{name}: costs differ on {s} -> {t}: {ra.cost} and {rb.cost}")
+            if opt is not None and check_optimum and abs(rb.cost - opt) > 1e-4 * max(1.0, opt):
+                raise SystemExit(f"{name}: {s} -> {t} cost {rb.cost}, published optimum {opt}")
+            rows.append((kind, ta, tb, ra.n_expanded, rb.n_expanded))
     finally:
         gc.enable()
+    return rows
+
+
+def by_kind(name: str, rows: list):
+    """Per kind of problem: ``(what, count, (seconds a, seconds b, expanded a, expanded b))`` as arrays."""
     for kind in ("listed", "random"):
         sel = [r for r in rows if r[0] == kind]
-        if not sel:
-            continue
-        tp, tl = np.array([r[1] for r in sel]), np.array([r[2] for r in sel])
-        ep, el = np.array([r[3] for r in sel]), np.array([r[4] for r in sel])
-        what = "published problems" if name.startswith("warframe") else "corner to corner"
-        what = what if kind == "listed" else "random pairs"
-        print(f"| {name} | {what} | {len(sel)} | {build:.1f} | {np.median(tp) * 1e3:.1f} | "
-              f"{np.median(tl) * 1e3:.1f} | {np.median(tp) / np.median(tl):.1f} | {tp.mean() * 1e3:.1f} | "
-              f"{tl.mean() * 1e3:.1f} | {tp.mean() / tl.mean():.1f} | {int(ep.mean()):,} | {int(el.mean()):,} |",
-              flush=True)
+        if sel:
+            what = "published problems" if name.startswith("warframe") else "corner to corner"
+            yield (what if kind == "listed" else "random pairs"), len(sel), tuple(
+                np.array([r[i] for r in sel]) for i in range(1, 5))
 
 
 def main(argv=None) -> int:
@@ -104,18 +118,26 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--connectivity", type=int, default=26, choices=[6, 18, 26])
     args = parser.parse_args(argv)
+    table(f"{args.connectivity}-connected, {args.landmarks} landmarks",
+          ["build [s]", "plain median [ms]", "landmarks median [ms]", "ratio", "plain mean [ms]",
+           "landmarks mean [ms]", "ratio", "plain expanded (mean)", "landmarks expanded (mean)"],
+          lambda name: bench(name, args), args.maps)
+    return 0
+
+
+def table(setting: str, columns: list[str], row, maps) -> None:
+    """Print the machine and time, then a markdown table of ``map | problems | n | columns``, one
+    ``row(name)`` call per map (it prints its rows), then the load at the end."""
     model = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name")),
                  platform.processor())
     print(f"{time.strftime('%Y-%m-%d %H:%M', time.gmtime())} UTC; machine: {model}, {os.cpu_count()} cores; "
-          f"load average at start {os.getloadavg()[0]:.2f}; {args.connectivity}-connected, {args.landmarks} "
-          "landmarks\n")
-    print("| map | problems | n | build [s] | plain median [ms] | landmarks median [ms] | ratio | "
-          "plain mean [ms] | landmarks mean [ms] | ratio | plain expanded (mean) | landmarks expanded (mean) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for name in args.maps:
-        bench(name, args)
+          f"load average at start {os.getloadavg()[0]:.2f}; {setting}\n")
+    heads = ["map", "problems", "n", *columns]
+    print("| " + " | ".join(heads) + " |")
+    print("|" + "---|" * len(heads))
+    for name in maps:
+        row(name)
     print(f"\nload average at the end {os.getloadavg()[0]:.2f} (2 cores shared with other work: one run, noisy)")
-    return 0
 
 
 if __name__ == "__main__":

@@ -40,7 +40,7 @@ from uavplan.data import shared_path
 from uavplan.reproduce import save_table
 from uavplan.route import check_route, grid_search, plan_route
 from uavplan.sdk import COMMANDS
-from uavplan.search import LandmarkGrid, grid_astar
+from uavplan.search import LandmarkGrid, VoxelJumpPointGrid, grid_astar
 from uavplan.viz import (
     concepts,
     neighbour_voxels,
@@ -242,6 +242,23 @@ print(by_route[["expanded, plain A*", "expanded, landmarks"]].sum().to_string())
 by_route.head()
 
 # %% [markdown]
+# ## Fewer voxels without a table: jump point search (beyond the thesis)
+# With 26 neighbours many routes tie: the moves of a route can be taken in any order. Jump point
+# search follows only one order: three-axis moves first, then two-axis, then straight ones. It
+# turns elsewhere only where an obstacle opens a move that no earlier turn could have made. It
+# expands only the voxels where such a route may turn (*jump points*), and it gives the same
+# least cost with no table to build. The same fifty routes:
+
+# %%
+jumps = VoxelJumpPointGrid(blocked)
+for row, (s, t) in zip(rows, pairs):
+    r = jumps.route(s, t)
+    row["same cost, JPS"] = abs(r.cost - row["cost"]) < 1e-9
+    row["jump points"] = r.extra["n_expanded"]
+by_route = pd.DataFrame(rows)
+print(by_route[["expanded, plain A*", "expanded, landmarks", "jump points"]].sum().to_string())
+
+# %% [markdown]
 # ## What this notebook reproduces
 
 # %%
@@ -270,6 +287,7 @@ assert (tello.cost + 1) * 0.5 == 4.5 and routes["thesis"].cost == tello.cost
 # beyond the thesis: landmarks give the same least cost with fewer voxels expanded
 assert by_route["same cost"].all() and len(prepared.landmarks) == 4
 assert by_route["expanded, landmarks"].sum() < by_route["expanded, plain A*"].sum()
+assert by_route["same cost, JPS"].all() and by_route["jump points"].sum() < by_route["expanded, plain A*"].sum()
 kernel, reference = timings["kernel"][0], timings["reference"][0]
 assert kernel.path == reference.path and kernel.cost == reference.cost
 assert lengths[26] <= lengths[18] < lengths[6] and math.isclose(lengths[6], 4.5)

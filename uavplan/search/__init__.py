@@ -9,6 +9,7 @@ flight limits is :mod:`uavplan.route`.
 Public names: :func:`grassfire`, :func:`dijkstra`, :func:`astar` (reference, any graph);
 :func:`grid_astar`, :func:`grid_dijkstra` (compiled, occupancy arrays); :func:`grid_jps`,
 :class:`JumpPointGrid` (compiled jump point search, 2D 8-connected, the same least cost);
+:func:`voxel_jps`, :class:`VoxelJumpPointGrid` (the same on 3D 26-connected voxel maps);
 :class:`LandmarkGrid` (compiled A* with landmarks on a map prepared once, 2D and 3D, the same
 least cost); :func:`grid_distances` (least costs from one cell to every cell);
 :data:`HEURISTICS`, :func:`zero`, :func:`manhattan`, :func:`euclidean`, :func:`octile`,
@@ -54,6 +55,7 @@ from uavplan.search.heuristics import (
 from uavplan.search.jump_point import JUMP_POINT, jump_point_search
 from uavplan.search.kernel.grid import grid_astar, grid_dijkstra, grid_distances
 from uavplan.search.kernel.jps import JumpPointGrid, grid_jps
+from uavplan.search.kernel.jps3d import VoxelJumpPointGrid, voxel_jps
 from uavplan.search.kernel.landmarks import LandmarkGrid
 from uavplan.search.line_of_sight import CORNER_RULES, line_of_sight
 from uavplan.search.replay import Replay, Snapshot, replay
@@ -63,9 +65,11 @@ from uavplan.search.theta import ANY_ANGLE, lazy_theta_star, theta_star
 
 __all__ = [
     "ADMISSIBLE_ON", "ALGORITHMS", "ANY_ANGLE", "CORNER_RULES", "HEURISTICS", "JUMP_POINT", "JumpPointGrid",
-    "LandmarkGrid", "Replay", "SearchResult", "Snapshot", "TraceEvent", "admissible_on", "astar", "chebyshev",
+    "LandmarkGrid", "Replay", "SearchResult", "Snapshot", "TraceEvent", "VoxelJumpPointGrid",
+    "admissible_on", "astar", "chebyshev",
     "differential_heuristic", "dijkstra", "euclidean", "exact_costs_to", "farthest_first", "grassfire", "grid_astar",
     "grid_dijkstra", "grid_distances", "grid_jps",
     "inadmissible_nodes", "jump_point_search",
-    "lazy_theta_star", "line_of_sight", "manhattan", "octile", "replay", "run_search", "scaled", "theta_star", "zero",
+    "lazy_theta_star", "line_of_sight", "manhattan", "octile", "replay", "run_search", "scaled", "theta_star",
+    "voxel_jps", "zero",
 ]

@@ -78,6 +78,18 @@ _SQRT2 = math.sqrt(2.0)
 
 
 @jit
+def descending(d0, d1, d2):
+    """The three numbers sorted, largest first."""
+    if d0 < d1:
+        d0, d1 = d1, d0
+    if d1 < d2:
+        d1, d2 = d2, d1
+    if d0 < d1:
+        d0, d1 = d1, d0
+    return d0, d1, d2
+
+
+@jit
 def heuristic(code, a0, a1, a2, b0, b1, b2):
     """Estimate from cell ``a`` to cell ``b`` (cells; the third axis is 0 in 2D)."""
     if code == H_ZERO:
@@ -89,13 +101,7 @@ def heuristic(code, a0, a1, a2, b0, b1, b2):
         return float(d0 + d1 + d2)
     if code == H_EUCLIDEAN:
         return math.sqrt(float(d0 * d0 + d1 * d1 + d2 * d2))
-    # sort so that d0 >= d1 >= d2
-    if d0 < d1:
-        d0, d1 = d1, d0
-    if d1 < d2:
-        d1, d2 = d2, d1
-    if d0 < d1:
-        d0, d1 = d1, d0
+    d0, d1, d2 = descending(d0, d1, d2)
     if code == H_OCTILE:
         return d0 + _C2 * d1 + _C3 * d2
     # H_FACE: exact obstacle-free distance with axis and face-diagonal moves only (18-connected)

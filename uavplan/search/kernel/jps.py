@@ -380,6 +380,25 @@ def line_bits(blocked: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.packbits(padded, axis=1, bitorder="little").view("<u8").astype(np.uint64))
 
 
+def own_map(blocked: np.ndarray, ndim: int, what: str) -> np.ndarray:
+    """A read-only copy of the occupancy map ``blocked``, which must have ``ndim`` dimensions."""
+    blocked = occupancy(blocked)
+    if blocked.ndim != ndim:
+        raise InvalidInputError(f"{what} needs a {ndim}D map, got {blocked.ndim} dimensions")
+    out = blocked.copy()
+    out.flags.writeable = False
+    return out
+
+
+def no_route(algorithm: str, start: tuple, goal: tuple, extra: dict) -> SearchResult:
+    """The result of a jump point search that exhausted its jump points (``extra`` as found)."""
+    return SearchResult(
+        path=[], cost=float("inf"), found=False, reason=UNREACHABLE, expanded=[], queued=[], distance=None,
+        algorithm=algorithm, extra=extra,
+        message=f"the goal {goal!r} cannot be reached from the start {start!r}: the search exhausted the "
+        f"{extra['n_expanded']} jump points reachable from the {'goal' if extra['from_goal'] else 'start'}")
+
+
 class _State:
     """Per-thread search arrays, kept between calls on maps of the same or a smaller size;
     only the cells a search wrote are reset after it."""
@@ -422,11 +441,7 @@ class JumpPointGrid:
     """
 
     def __init__(self, blocked: np.ndarray, landmarks: int = 0) -> None:
-        blocked = occupancy(blocked)
-        if blocked.ndim != 2:
-            raise InvalidInputError(f"jump point search needs a 2D map, got {blocked.ndim} dimensions")
-        self.blocked = blocked.copy()
-        self.blocked.flags.writeable = False
+        self.blocked = own_map(blocked, 2, "jump point search")
         #: the landmark cells ``(row, column)`` (empty without landmarks)
         self.landmarks, self._table, self._tol = choose_landmarks(self.blocked, landmarks, 8)
         self._flat = self.blocked.view(np.uint8).reshape(-1)
@@ -460,11 +475,7 @@ class JumpPointGrid:
         extra = {"n_expanded": int(n_expanded), "n_queued": int(n_touched), "landmarks": len(self.landmarks),
                  "from_goal": backwards}
         if not found:
-            return SearchResult(
-                path=[], cost=float("inf"), found=False, reason=UNREACHABLE, expanded=[], queued=[], distance=None,
-                algorithm="grid_jps", extra=extra,
-                message=f"the goal {goal!r} cannot be reached from the start {start!r}: the search exhausted "
-                f"the {int(n_expanded)} jump points reachable from the {'goal' if backwards else 'start'}")
+            return no_route("grid_jps", start, goal, extra)
         extra.update(straight=a, diagonal=b)
         cells = list(map(tuple, path.tolist()))
         return _result(path=cells[::-1] if backwards else cells, cost=a + _SQRT2 * b, found=True, expanded=[],

@@ -87,8 +87,7 @@ def choose_landmarks(blocked: np.ndarray, count: int, connectivity: int, max_byt
         raise InvalidInputError(
             f"landmarks {count}: the table for {blocked.size:,} cells would take {needed / 2**30:.1f} GiB, "
             f"over max_bytes ({max_bytes / 2**30:.1f} GiB); use fewer landmarks or raise max_bytes")
-    free = np.flatnonzero(~blocked.ravel())
-    if count == 0 or free.size == 0:
+    if count == 0 or blocked.all():  # (no pass over the map for a search without landmarks)
         return [], None, 0.0
     from scipy import ndimage  # (lazily: only a prepared map needs it)
 
