@@ -12,7 +12,7 @@ route of ``bench_search3d.py`` (or the published problems, whose optimum is chec
 ``--pairs`` random pairs of free voxels of the largest connected part (seeded). Both must give
 the same cost on every problem. Printed per kind of problem: median and mean time per route,
 A*'s expansions against jump search's jump points, and the *A*-equivalent rate*: A*'s expansions
-over jump search's time [M/s], the figure of issue #18's 5 M/s aim for 26 neighbours.
+over jump search's time [M/s], the figure that the 5 M/s aim for 26 neighbours in docs/planning.md asks of.
 
 Not a test: speed is never asserted.
 """

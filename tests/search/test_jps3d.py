@@ -165,14 +165,16 @@ def test_landmarks_keep_the_cost_and_expand_fewer_jump_points():
     assert directions == {True, False}  # both directions were searched, each route given from its start
 
 
-def test_a_map_above_the_kept_size_routes_on_fresh_state():
-    blocked = np.random.default_rng(2).random((130, 130, 126)) < 0.2
-    assert (132 * 132 * 128) > jps3d.REUSE_CELLS
+def test_a_map_above_the_kept_size_routes_on_fresh_arrays_every_time(monkeypatch):
+    monkeypatch.setattr(jps3d, "REUSE_CELLS", 1000)
+    blocked = np.random.default_rng(2).random((12, 12, 12)) < 0.2  # 2,744 voxels padded
     blocked[0, 0, 0] = blocked[-1, -1, -1] = False
-    s, t = (0, 0, 0), (129, 129, 125)
-    a = grid_astar(blocked, s, t, 26)
-    b = voxel_jps(blocked, s, t)
-    assert a.found == b.found and (not a.found or b.cost == pytest.approx(a.cost, rel=1e-12))
+    grid = VoxelJumpPointGrid(blocked)
+    want = grid_astar(blocked, (0, 0, 0), (11, 11, 11), 26)
+    for _ in range(2):
+        got = grid.route((0, 0, 0), (11, 11, 11))
+        assert got.found == want.found and (not want.found or got.cost == pytest.approx(want.cost, rel=1e-12))
+        assert getattr(grid._kept, "state", None) is None
 
 
 def test_the_grid_is_a_copy_of_the_map():
@@ -182,12 +184,37 @@ def test_the_grid_is_a_copy_of_the_map():
     assert grid.route((0, 0, 0), (0, 9, 0)).cost == 9.0
 
 
-@pytest.mark.parametrize("blocked", [np.zeros((4, 4), bool), np.zeros((2, 2, 2, 2), bool),
-                                     [[[0, 0], [0]], [[0, 0], [0, 0]]]])
-def test_a_map_that_is_not_3d_is_one_line(blocked):
-    with pytest.raises(InvalidInputError) as info:
+@pytest.mark.parametrize(("blocked", "match"), [
+    (np.zeros((4, 4), bool), "3D map, got 2"), (np.zeros((2, 2, 2, 2), bool), "3D map, got 4"),
+    ([[[0, 0], [0]], [[0, 0], [0, 0]]], "not a rectangular array"),
+    (np.full((3, 3, 3), "0"), "not booleans or numbers"),
+    (np.broadcast_to(np.zeros((1, 1, 1), bool), (3000, 3000, 3000)), "too large"),  # 27 G voxels, none copied
+])
+def test_a_bad_map_is_one_line(blocked, match):
+    with pytest.raises(InvalidInputError, match=match) as info:
         VoxelJumpPointGrid(blocked)
     assert "\n" not in str(info.value)
+
+
+def test_a_grid_keeps_its_search_arrays_and_stays_right_after_a_failed_route(monkeypatch):
+    """Routes on one grid reuse its arrays (cleared after each); a route stopped half-way by the
+    move limit leaves nothing behind that changes the next one. (A search that skipped clearing
+    would give the next routes stale costs and parents.)"""
+    blocked = building(7)
+    grid = VoxelJumpPointGrid(blocked)
+    free = np.argwhere(~blocked)
+    rng = np.random.default_rng(3)
+    pairs = [tuple(tuple(map(int, free[i])) for i in rng.integers(0, len(free), 2)) for _ in range(6)]
+    want = [grid_astar(blocked, s, t, 26).cost for s, t in pairs]
+    assert [grid.route(s, t).cost for s, t in pairs] == pytest.approx(want, rel=1e-12)
+    state = grid._kept.state
+    monkeypatch.setattr(jps3d, "MAX_MOVES", 3)
+    with pytest.raises(InvalidInputError, match="moves of one kind"):
+        grid.route((0, 0, 0), (47, 47, 0))
+    monkeypatch.undo()
+    assert grid._kept.state is state  # kept, and every voxel the stopped search wrote cleared
+    assert not (state.g.any() or state.move.any() or state.length.any() or state.pos.any())
+    assert [grid.route(s, t).cost for s, t in pairs[::-1]] == pytest.approx(want[::-1], rel=1e-12)
 
 
 @pytest.mark.parametrize(("cell", "match"), [((0, 0, 5), "outside"), ((1, 1, 1), "blocked"),

@@ -24,11 +24,17 @@ _VALID = {2: (4, 8), 3: (6, 18, 26)}
 
 def occupancy(blocked) -> np.ndarray:
     """``blocked`` as a boolean array (True, or any nonzero value, NaN included: occupied); a map
-    that is no rectangular array (ragged rows, objects) raises :class:`InvalidInputError`."""
+    that is no rectangular array of booleans or numbers (ragged rows, strings, objects) raises
+    :class:`InvalidInputError`."""
     try:
-        return np.asarray(blocked, dtype=bool)
+        values = np.asarray(blocked)
     except (TypeError, ValueError) as exc:
         raise InvalidInputError(f"the map is not a rectangular array of occupancy values ({exc})") from None
+    if values.dtype.kind not in "biuf":
+        raise InvalidInputError(
+            f"the map's values are of type {values.dtype} (not booleans or numbers): occupancy must be True/False "
+            "or 1/0")
+    return values.astype(bool, copy=False)
 
 
 def cell_index(cell, role: str, ints_only: bool = False) -> tuple[int, ...]:

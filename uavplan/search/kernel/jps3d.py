@@ -14,10 +14,11 @@ move's, with the same signs). From a voxel reached by move ``m`` the search goes
 the parts of ``m`` (7 after a three-axis move, 3 after a two-axis one, 1 after a straight one),
 and turns elsewhere only where a move *opens*: a move ``t`` across ``m`` (on the axes ``m``
 leaves at 0) allowed at the voxel but not at every voxel of the box behind it (the previous
-voxel and, after a two-axis move, the two beside that one), so that no earlier turn could have
-made it at the same cost. There ``t`` and ``t`` plus each part of ``m`` are tried too. Any other
-move from the voxel ends where a route that turned one voxel earlier arrives at least as
-cheaply (through the box behind, which is free). Nothing opens across a three-axis move.
+voxel and, after a two-axis move, the previous voxel plus each of the move's two straight parts:
+the box's two other corners), so that no earlier turn could have made it at the same cost.
+There ``t`` and ``t`` plus each part of ``m`` are tried too. Any other move from the voxel ends
+where a route that turned one voxel earlier arrives at least as cheaply (through the box
+behind, which is free). Nothing opens across a three-axis move.
 
 What is jumped. A straight move scans on voxel by voxel and stops at the first voxel where a
 move across it opens (the 3 x 3 ring around the line is read as one byte and looked up in
@@ -31,8 +32,9 @@ scans (up to 255 voxels: 17 s; 8: about 4 s, docs/planning.md).
 At a jump point the 26 neighbours are read once as a bit mask, and tables (:func:`_move_tables`)
 give the moves to try.
 
-Ties. A cost is kept exactly, as its moves by kind, and ``f`` is the sum of those counts and the
-octile distance's, both made into a float by one formula (:func:`_value`): equal costs give
+Ties. A cost is kept exactly, as its moves by kind, and (without landmarks) ``f`` is the sum of
+those counts and the octile distance's, made into a float by one formula (:func:`_value`): equal
+costs give
 equal floats, so the open list's tie rule (smaller ``h`` first: the deepest) works on the wide
 plateaus of equal ``f`` that 26 neighbours make in open space. Summed step by step in floats,
 equal costs differ in the last bits, and the search spreads over the plateau (2.4 times the
@@ -40,7 +42,8 @@ jump points on an open room, in the tests).
 
 That these routes are found is what the tests check: every cost against Dijkstra on random
 maps of every density, every route move by move, and the MovingAI optima. (A jump point
-reached at the same cost from two parents keeps the first, as in 2D.)
+reached at the same cost from two parents keeps the first, as in 2D, and with it the first one's
+moves; no case is known where this loses the least cost, but it is not proved here.)
 
 Costs are counted exactly as ``a`` straight, ``b`` two-axis and ``c`` three-axis moves,
 ``a + b sqrt 2 + c sqrt 3`` [cells].
@@ -65,6 +68,7 @@ from uavplan.search.kernel.grid import _cell, _lazy_zeros, _result
 from uavplan.search.kernel.jps import no_route, own_map
 from uavplan.search.kernel.landmarks import choose_landmarks, search_from_goal
 from uavplan.search.result import SearchResult
+from uavplan.world.grid_graph import occupancy
 
 _SQRT2 = math.sqrt(2.0)
 _SQRT3 = math.sqrt(3.0)
@@ -179,9 +183,10 @@ _NEED, _NATURAL, _FORCED, _N_FORCED, _KIND = _move_tables()
 #: ``straight | face << 21 | space << 42``
 _FIELD = 21
 _MASK = (1 << _FIELD) - 1
-#: the most moves of one kind a search counts (beyond it, the route is refused: a jump adds at
-#: most MAX_SCAN to a count, so none can overflow its 21 bits)
-MAX_MOVES = _MASK - 2 * 64
+#: the most moves of one kind a search counts (beyond it, the route is refused: a voxel is
+#: expanded only with counts up to this, and a jump adds at most MAX_SCAN to one, so none can
+#: overflow its 21 bits)
+MAX_MOVES = _MASK - MAX_SCAN
 _UNIT = np.array([1 << (_FIELD * (k - 1)) for k in _KIND], np.int64)
 EXHAUSTED, FOUND, TOO_LONG = 0, 1, 2
 
@@ -368,8 +373,8 @@ def padded(blocked: np.ndarray) -> np.ndarray:
 
 
 class _State:
-    """Per-thread search arrays (lazily zeroed), kept between calls on maps of up to
-    :data:`REUSE_CELLS` voxels; only the voxels a search wrote are reset after it."""
+    """A search's arrays (lazily zeroed: the OS provides a page when it is first written); only
+    the voxels a search wrote are reset after it, so that the next route can use them."""
 
     def __init__(self, n: int) -> None:
         self.n = n
@@ -381,13 +386,18 @@ class _State:
         self.heap = np.empty((1024, 4), np.float64)
 
 
-_kept = threading.local()
-REUSE_CELLS = 1 << 21  # maps up to this many voxels (padded) keep their arrays (22 bytes a voxel)
+#: a grid of up to this many voxels (padded) keeps its search arrays between routes, per thread
+#: (22 bytes a voxel, so at most 352 MiB); a larger one gets fresh arrays every route
+REUSE_CELLS = 1 << 24
+#: the largest map (padded) [voxels]: a heap row's place is kept as an int32
+MAX_VOXELS = 2**31 - 1
 
 
 class VoxelJumpPointGrid:
     """A 3D occupancy map prepared for 26-connected jump point search: padded by a blocked
-    voxel on every side, made once, so that many routes on one map pay for it once.
+    voxel on every side, made once, so that many routes on one map pay for it once. A grid of up
+    to :data:`REUSE_CELLS` voxels (padded) also keeps its search arrays between routes, in each
+    thread that routes on it (22 bytes a voxel, freed with the grid).
 
     The map is copied: changing the array afterwards does not change this grid. With
     ``landmarks=k`` (0 to 32) the estimate is raised by ``k`` landmarks' tabled distances, as
@@ -404,8 +414,17 @@ class VoxelJumpPointGrid:
     """
 
     def __init__(self, blocked: np.ndarray, landmarks: int = 0) -> None:
-        self.blocked = own_map(blocked, 3, "voxel jump point search")
-        box = padded(self.blocked)
+        blocked = occupancy(blocked)
+        voxels = math.prod(n + 2 for n in blocked.shape)
+        if blocked.ndim == 3 and voxels > MAX_VOXELS:
+            raise InvalidInputError(f"the map of {blocked.size:,} voxels is too large for voxel jump point search "
+                                    f"(at most {MAX_VOXELS:,} with a voxel of padding on every side)")
+        try:
+            self.blocked = own_map(blocked, 3, "voxel jump point search")
+            box = padded(self.blocked)
+        except MemoryError:
+            raise InvalidInputError(f"the map of {blocked.size:,} voxels does not fit in memory twice (its copy "
+                                    "and the padded one)") from None
         _, ny, nz = box.shape
         sx, sy = ny * nz, nz
         self._strides = (sx, sy)
@@ -418,6 +437,7 @@ class VoxelJumpPointGrid:
         #: the landmark voxels ``(x, y, z)`` (empty without landmarks)
         self.landmarks = [tuple(v - 1 for v in cell) for cell in cells]
         self._pad = box.view(np.uint8).reshape(-1)
+        self._kept = threading.local()
 
     def route(self, start: Sequence[int], goal: Sequence[int]) -> SearchResult:
         """A least-cost 26-connected route from ``start`` to ``goal`` (voxels ``(x, y, z)``);
@@ -427,10 +447,14 @@ class VoxelJumpPointGrid:
         goal = _cell(blocked, goal, "goal")
         sx, sy = self._strides
         n = self._pad.size
-        state = getattr(_kept, "state", None)
-        _kept.state = None  # taken: a call that fails half-way leaves no half-cleared arrays behind
-        if state is None or state.n < n:
-            state = _State(n)
+        state = getattr(self._kept, "state", None)
+        self._kept.state = None  # taken: a call that fails half-way leaves no half-cleared arrays behind
+        if state is None:
+            try:
+                state = _State(n)
+            except (MemoryError, OSError):  # (the lazily zeroed arrays are memory maps)
+                raise InvalidInputError(f"the search arrays for {n:,} voxels ({22 * n / 2**30:.1f} GiB) do not fit "
+                                        "in memory") from None
         s = (start[0] + 1) * sx + (start[1] + 1) * sy + start[2] + 1
         t = (goal[0] + 1) * sx + (goal[1] + 1) * sy + goal[2] + 1
         backwards = search_from_goal(self._table, s, t)
@@ -438,13 +462,13 @@ class VoxelJumpPointGrid:
             s, t = t, s
         status, n_expanded, n_queued, state.heap = _search(
             self._pad, sx, sy, s, t, self._delta, self._across_u, self._across_v, state.g, state.move, state.length,
-            state.pos, state.queued, state.heap, self._table, self._tol, _ACROSS, min(MAX_MOVES, _MASK - 2 * 64))
+            state.pos, state.queued, state.heap, self._table, self._tol, _ACROSS, min(MAX_MOVES, _MASK - MAX_SCAN))
         found = status == FOUND
         if found:
             path, kinds = _route(state.move, state.length, self._delta, sx, sy, s, t)
         _clear(state.g, state.move, state.length, state.pos, state.queued, n_queued)
         if n <= REUSE_CELLS:
-            _kept.state = state
+            self._kept.state = state
         extra = {"n_expanded": int(n_expanded), "n_queued": int(n_queued), "landmarks": len(self.landmarks),
                  "from_goal": backwards}
         if status == TOO_LONG:
@@ -486,8 +510,10 @@ def voxel_jps(blocked: np.ndarray, start: Sequence[int], goal: Sequence[int]) ->
     Raises
     ------
     CellError
-        ``start`` or ``goal`` is outside the array or blocked.
+        ``start`` or ``goal`` is outside the array, blocked or not a voxel index.
     InvalidInputError
-        ``blocked`` is not 3D.
+        ``blocked`` is not a 3D array of booleans or numbers, or has more than :data:`MAX_VOXELS`
+        voxels with its padding, or does not fit in memory; the search reached routes of more than
+        :data:`MAX_MOVES` moves of one kind.
     """
     return VoxelJumpPointGrid(blocked).route(start, goal)
