@@ -2,11 +2,13 @@
 
 Run from the repository root::
 
-    .venv/bin/python benchmarks/bench_jps3d.py                      # five maps with A1, ~4 min
+    .venv/bin/python benchmarks/bench_jps3d.py                      # five maps with A1, ~5 min
+    .venv/bin/python benchmarks/bench_jps3d.py --scan               # the same, lines scanned
     .venv/bin/python benchmarks/bench_jps3d.py --maps building-128 --pairs 50
 
 For every map (the synthetic building and random maps of ``bench_search3d.py`` and the Warframe
-maps with their longest published problems), the map is prepared once (timed apart: ``prep``),
+maps with their longest published problems), the map is prepared once (timed apart: ``prep``;
+with its table of straight jumps, or with ``--scan`` without, scanning lines as ``voxel_jps`` does),
 then both searches route the same problems, interleaved, one call each: the corner-to-corner
 route of ``bench_search3d.py`` (or the published problems, whose optimum is checked) and
 ``--pairs`` random pairs of free voxels of the largest connected part (seeded). Both must give
@@ -41,7 +43,8 @@ def largest_part(blocked: np.ndarray) -> np.ndarray:
 def bench(name: str, args) -> None:
     case = bl.load(name, args.warframe)
     blocked = case.blocked
-    prep, grid = bl.timed(VoxelJumpPointGrid, blocked)
+    VoxelJumpPointGrid(np.zeros((2, 2, 2), bool), 0, not args.scan)  # compiled code loaded before timing
+    prep, grid = bl.timed(VoxelJumpPointGrid, blocked, 0, not args.scan)
     problems = [(s, t, opt, "listed") for s, t, opt in case.problems]
     rng = np.random.default_rng(args.seed)
     pairs = args.pairs if blocked.size < 50_000_000 else min(args.pairs, 5)  # A1: A* takes seconds a route
@@ -64,10 +67,12 @@ def main(argv=None) -> int:
     parser.add_argument("--pairs", type=int, default=20, help="random problems per map (5 on A1)")
     parser.add_argument("--warframe", type=int, default=10, help="longest published problems per Warframe map")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--scan", action="store_true", help="scan straight lines (jump_table=False, as voxel_jps)")
     args = parser.parse_args(argv)
-    bl.table("26-connected", ["prep [s]", "A* median [ms]", "JPS median [ms]", "ratio", "A* mean [ms]", "JPS mean [ms]",
-                              "ratio", "A* expanded (mean)", "JPS jump points (mean)", "A* [M exp/s]",
-                              "JPS, A*-equivalent [M exp/s]"], lambda name: bench(name, args), args.maps)
+    setting = "26-connected, straight jumps " + ("scanned" if args.scan else "tabled")
+    columns = ["prep [s]", "A* median [ms]", "JPS median [ms]", "ratio", "A* mean [ms]", "JPS mean [ms]", "ratio",
+               "A* expanded (mean)", "JPS jump points (mean)", "A* [M exp/s]", "JPS, A*-equivalent [M exp/s]"]
+    bl.table(setting, columns, lambda name: bench(name, args), args.maps)
     return 0
 
 

@@ -56,25 +56,25 @@ def voxel_maps(draw):
 def test_every_cost_is_scipys_least_cost_and_every_route_valid(problem):
     blocked, start, free = problem
     truth = csgraph_dijkstra(move_graph(blocked, 26), indices=np.ravel_multi_index(start, blocked.shape))
-    grid = VoxelJumpPointGrid(blocked)
-    for goal in free[np.random.default_rng(len(free)).permutation(len(free))[:12]]:
-        goal = tuple(int(v) for v in goal)
-        want = float(truth[np.ravel_multi_index(goal, blocked.shape)])
-        result = grid.route(start, goal)
-        assert result.found == (want < math.inf), (start, goal)
-        if result.found:
-            assert result.cost == pytest.approx(want, rel=1e-12, abs=1e-12), (start, goal)
-            assert_route(blocked, result, start, goal)
-        else:
-            assert result.path == [] and result.cost == math.inf and "cannot be reached" in result.message
+    for grid in (VoxelJumpPointGrid(blocked), VoxelJumpPointGrid(blocked, jump_table=False)):  # tabled, scanned
+        for goal in free[np.random.default_rng(len(free)).permutation(len(free))[:12]]:
+            goal = tuple(int(v) for v in goal)
+            want = float(truth[np.ravel_multi_index(goal, blocked.shape)])
+            result = grid.route(start, goal)
+            assert result.found == (want < math.inf), (start, goal)
+            if result.found:
+                assert result.cost == pytest.approx(want, rel=1e-12, abs=1e-12), (start, goal)
+                assert_route(blocked, result, start, goal)
+            else:
+                assert result.path == [] and result.cost == math.inf and "cannot be reached" in result.message
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_in_a_building_the_cost_is_astars_with_far_fewer_voxels_expanded(seed):
+@pytest.mark.parametrize(("seed", "jump_table"), [(0, True), (1, True), (2, False), (3, False)])
+def test_in_a_building_the_cost_is_astars_with_far_fewer_voxels_expanded(seed, jump_table):
     """What the pruning is for: a search that tried every move from every voxel (or that never
     jumped) would expand as many voxels as A*."""
     blocked = building(seed)
-    grid = VoxelJumpPointGrid(blocked)
+    grid = VoxelJumpPointGrid(blocked, jump_table=jump_table)
     free = np.argwhere(~blocked)
     rng = np.random.default_rng(seed)
     plain = pruned = 0
@@ -91,16 +91,18 @@ def test_in_a_building_the_cost_is_astars_with_far_fewer_voxels_expanded(seed):
 
 @pytest.mark.parametrize("axis", range(3))
 @pytest.mark.parametrize("forward", [True, False])
-def test_a_straight_scan_stops_every_max_scan_voxels(axis, forward):
-    """A corridor 2 * MAX_SCAN + 5 long: the start, a jump point every MAX_SCAN voxels, the goal."""
-    length = 2 * jps3d.MAX_SCAN + 5
+@pytest.mark.parametrize("jump_table", [False, True])
+def test_a_straight_jump_stops_every_max_scan_voxels(axis, forward, jump_table):
+    """A corridor 2 * bound + 5 long: the start, a jump point every bound voxels, the goal (the
+    bound: MAX_SCAN scanned, MAX_TABLED_JUMP from the table)."""
+    length = 2 * (jps3d.MAX_TABLED_JUMP if jump_table else jps3d.MAX_SCAN) + 5
     shape = [1, 1, 1]
     shape[axis] = length
     blocked = np.zeros(shape, bool)
     ends = [[0, 0, 0], [0, 0, 0]]
     ends[1 if forward else 0][axis] = length - 1
     s, t = tuple(ends[0]), tuple(ends[1])
-    result = voxel_jps(blocked, s, t)
+    result = VoxelJumpPointGrid(blocked, jump_table=jump_table).route(s, t)
     assert result.cost == length - 1 and result.extra["straight"] == length - 1
     assert result.extra["n_expanded"] == 4 and len(result.path) == length
 
@@ -132,10 +134,11 @@ def warframe(shared):
     return load
 
 
-@pytest.mark.parametrize(("name", "n"), [("Simple", 300), ("Complex", 40)])
-def test_the_published_warframe_optimum(warframe, name, n):
+@pytest.mark.parametrize(("name", "n", "jump_table"), [("Simple", 300, True), ("Simple", 100, False),
+                                                      ("Complex", 40, True), ("Complex", 20, False)])
+def test_the_published_warframe_optimum(warframe, name, n, jump_table):
     blocked, problems = warframe(name)
-    grid = VoxelJumpPointGrid(blocked)
+    grid = VoxelJumpPointGrid(blocked, jump_table=jump_table)
     wrong = []
     for p in evenly(problems, n):
         r = grid.route(p.start, p.goal)

@@ -29,8 +29,12 @@ only adds jump points, so it never changes the cost. Why not more: scanning diag
 jump point search does, sweeps whole volumes from every jump point in open space (on one long
 Warframe A1 route, where A* takes 4–5 s, a first version took 86 s), and so do long straight
 scans (up to 255 voxels: 17 s; 8: about 4 s, docs/planning.md).
-At a jump point the 26 neighbours are read once as a bit mask, and tables (:func:`_move_tables`)
-give the moves to try.
+A prepared grid (``VoxelJumpPointGrid(..., jump_table=True)``, the default) does every straight
+scan once, from every free voxel in each of the 6 directions, into a table of one byte each
+(:func:`_straight_jumps`; Harabor and Grastien 2012's JPS+): a straight jump then costs one read
+and a check for the goal on its line, and is bounded at :data:`MAX_TABLED_JUMP` voxels instead.
+:func:`voxel_jps`, for one route, scans. At a jump point the 26 neighbours are read once as a bit
+mask, and tables (:func:`_move_tables`) give the moves to try.
 
 Ties. A cost is kept exactly, as its moves by kind, and (without landmarks) ``f`` is the sum of
 those counts and the octile distance's, made into a float by one formula (:func:`_value`): equal
@@ -135,6 +139,63 @@ def _scan_straight(pad, q, o, u, v, goal, across):
         before = now
 
 
+#: the longest jump a prepared grid's table holds [voxels] (int8): a longer free line gets a jump
+#: point every this many voxels (an extra jump point, as MAX_SCAN makes, never changes the cost)
+MAX_TABLED_JUMP = 127
+
+
+@jit
+def _straight_jumps(pad, delta, across_u, across_v, across, straight):
+    """For every free voxel and each straight move (columns: the moves ``straight``, in pairs of
+    opposite signs): the scan of :func:`_scan_straight` done once, without a goal: ``d > 0`` the
+    next jump point is ``d`` voxels on (at most :data:`MAX_TABLED_JUMP`), ``d <= 0`` a blocked
+    voxel comes after ``-d`` free ones. (Harabor and Grastien 2012's JPS+ preprocessing.)"""
+    n = pad.size
+    out = np.zeros((n, straight.size), np.int8)
+    ring = np.zeros(n, np.uint8)  # the moves across the line that each voxel allows
+    for c in range(straight.size):
+        m = straight[c]
+        o, u, v = delta[m], across_u[m], across_v[m]
+        if c % 2 == 0:  # a new axis: its rings
+            for q in range(n):
+                if pad[q] == 0:
+                    ring[q] = across[_ring(pad, q, u, v)]
+        for i in range(n):
+            q = n - 1 - i if o > 0 else i  # the voxel ahead is done first
+            if pad[q] != 0:
+                continue
+            w = q + o
+            if pad[w] != 0:
+                continue  # 0: blocked right ahead
+            if ring[w] & ~ring[q]:
+                d = 1
+            else:
+                ahead = np.int64(out[w, c])
+                d = ahead + 1 if ahead > 0 else ahead - 1
+                if d > MAX_TABLED_JUMP or d < -MAX_TABLED_JUMP:
+                    d = MAX_TABLED_JUMP
+            out[q, c] = d
+    return out
+
+
+@jit
+def _tabled_jump(jumps, column, m, x, y, z, gx, gy, gz):
+    """The straight move ``m`` from ``(x, y, z)`` by the table: steps to the next jump point (the
+    goal if it comes first), or -1 if a blocked voxel comes first."""
+    d = np.int64(jumps[column])
+    mx, my, mz = _MOVES[m, 0], _MOVES[m, 1], _MOVES[m, 2]
+    k = 0  # the goal's distance ahead on this line (0: not on it)
+    if mx != 0 and gy == y and gz == z:
+        k = (gx - x) * mx
+    elif my != 0 and gx == x and gz == z:
+        k = (gy - y) * my
+    elif mz != 0 and gx == x and gy == y:
+        k = (gz - z) * mz
+    if d > 0:
+        return k if 0 < k <= d else d
+    return k if 0 < k <= -d else -1
+
+
 def _move_tables() -> tuple[np.ndarray, ...]:
     """Per move ``m`` of :data:`_MOVES` (bit ``m`` of a mask): the moves whose end voxels its
     bounding box is made of (``need``), its parts (``natural``; row 26, the start: every move),
@@ -177,6 +238,11 @@ def _move_tables() -> tuple[np.ndarray, ...]:
 
 
 _NEED, _NATURAL, _FORCED, _N_FORCED, _KIND = _move_tables()
+#: the straight moves, opposite signs side by side (columns of the jump table), and each move's column
+_STRAIGHT = np.array(sorted(np.flatnonzero(_KIND == 1), key=lambda m: (np.flatnonzero(_MOVES[m])[0], _MOVES[m].sum())),
+                     np.int64)
+_COLUMN = np.full(26, -1, np.int64)
+_COLUMN[_STRAIGHT] = np.arange(6)
 
 
 #: a cost is kept exactly as its moves by kind, 21 bits each, in one int64:
@@ -184,9 +250,9 @@ _NEED, _NATURAL, _FORCED, _N_FORCED, _KIND = _move_tables()
 _FIELD = 21
 _MASK = (1 << _FIELD) - 1
 #: the most moves of one kind a search counts (beyond it, the route is refused: a voxel is
-#: expanded only with counts up to this, and a jump adds at most MAX_SCAN to one, so none can
-#: overflow its 21 bits)
-MAX_MOVES = _MASK - MAX_SCAN
+#: expanded only with counts up to this, and a jump adds at most MAX_TABLED_JUMP to one, so none
+#: can overflow its 21 bits)
+MAX_MOVES = _MASK - MAX_TABLED_JUMP
 _UNIT = np.array([1 << (_FIELD * (k - 1)) for k in _KIND], np.int64)
 EXHAUSTED, FOUND, TOO_LONG = 0, 1, 2
 
@@ -222,14 +288,15 @@ def _f_h(table, tol, cell, goal, a, b, c, x, y, z, gx, gy, gz):
 
 @jit
 def _search(pad, sx, sy, start, goal, delta, across_u, across_v, g, move, length, pos, queued, heap, table, tol,
-            across, most):
+            across, most, jumps):
     """A* over jump points on the padded map ``pad`` (flat, strides ``sx``, ``sy``, 1), with the
     kernel's indexed 4-ary heap (rows ``[f, h, seq, voxel]``: by ``f``, then smaller ``h``, then
     first queued) and decrease-key. Fills ``g`` (the cost as packed move counts, see
     :data:`_FIELD`), ``move`` (the move that reached a voxel, plus 1; START at the start; 0: not
     reached) and ``length`` (its steps), ``queued`` (every voxel written, for clearing);
-    ``table``/``tol`` the landmarks (None: the octile estimate only). A cost must drop by more
-    than 1e-9 to replace a known one. A voxel reached by more than ``most`` moves of one kind
+    ``table``/``tol`` the landmarks (None: the octile estimate only); ``jumps`` the straight
+    jumps tabled (:func:`_straight_jumps`; None: scanned). A cost must drop by more than 1e-9 to
+    replace a known one. A voxel reached by more than ``most`` moves of one kind
     stops the search (TOO_LONG) before its counts could overflow.
     Returns ``status, n_expanded, n_queued, heap`` (the heap may have been grown)."""
     inv_x = 1.0 / sx
@@ -290,7 +357,10 @@ def _search(pad, sx, sy, start, goal, delta, across_u, across_v, g, move, length
                 steps = 1
                 kind = _KIND[m]
                 if kind == 1:
-                    steps = _scan_straight(pad, node, delta[m], across_u[m], across_v[m], goal, across)
+                    if jumps is None:
+                        steps = _scan_straight(pad, node, delta[m], across_u[m], across_v[m], goal, across)
+                    else:
+                        steps = _tabled_jump(jumps[node], _COLUMN[m], m, x, y, z, gx, gy, gz)
                     if steps < 0:
                         continue
                 j = node + steps * delta[m]
@@ -399,6 +469,10 @@ class VoxelJumpPointGrid:
     to :data:`REUSE_CELLS` voxels (padded) also keeps its search arrays between routes, in each
     thread that routes on it (22 bytes a voxel, freed with the grid).
 
+    With ``jump_table`` (the default) every straight scan is done once, here, into a table of
+    6 bytes a voxel (:func:`_straight_jumps`), and a route's straight jumps are read from it;
+    without, they are scanned, bounded at :data:`MAX_SCAN` voxels, as :func:`voxel_jps` does.
+
     The map is copied: changing the array afterwards does not change this grid. With
     ``landmarks=k`` (0 to 32) the estimate is raised by ``k`` landmarks' tabled distances, as
     in :class:`~uavplan.search.kernel.jps.JumpPointGrid` (``8 k`` bytes a voxel, ``k + 1``
@@ -413,7 +487,7 @@ class VoxelJumpPointGrid:
     (2, 1, 1)
     """
 
-    def __init__(self, blocked: np.ndarray, landmarks: int = 0) -> None:
+    def __init__(self, blocked: np.ndarray, landmarks: int = 0, jump_table: bool = True) -> None:
         blocked = occupancy(blocked)
         voxels = math.prod(n + 2 for n in blocked.shape)
         if blocked.ndim == 3 and voxels > MAX_VOXELS:
@@ -438,6 +512,14 @@ class VoxelJumpPointGrid:
         self.landmarks = [tuple(v - 1 for v in cell) for cell in cells]
         self._pad = box.view(np.uint8).reshape(-1)
         self._kept = threading.local()
+        self._jumps = None
+        if jump_table:
+            try:
+                self._jumps = _straight_jumps(self._pad, self._delta, self._across_u, self._across_v, _ACROSS,
+                                              _STRAIGHT)
+            except MemoryError:
+                raise InvalidInputError(f"the jump table of {blocked.size:,} voxels (7 bytes a voxel) does not fit in "
+                                        "memory; pass jump_table=False") from None
 
     def route(self, start: Sequence[int], goal: Sequence[int]) -> SearchResult:
         """A least-cost 26-connected route from ``start`` to ``goal`` (voxels ``(x, y, z)``);
@@ -462,7 +544,8 @@ class VoxelJumpPointGrid:
             s, t = t, s
         status, n_expanded, n_queued, state.heap = _search(
             self._pad, sx, sy, s, t, self._delta, self._across_u, self._across_v, state.g, state.move, state.length,
-            state.pos, state.queued, state.heap, self._table, self._tol, _ACROSS, min(MAX_MOVES, _MASK - MAX_SCAN))
+            state.pos, state.queued, state.heap, self._table, self._tol, _ACROSS,
+            min(MAX_MOVES, _MASK - MAX_TABLED_JUMP), self._jumps)
         found = status == FOUND
         if found:
             path, kinds = _route(state.move, state.length, self._delta, sx, sy, s, t)
@@ -490,7 +573,8 @@ def voxel_jps(blocked: np.ndarray, start: Sequence[int], goal: Sequence[int]) ->
     Moves of one, two and three axes cost 1, sqrt 2 and sqrt 3 and may not cut corners (every
     voxel of a move's bounding box must be free), as in ``grid_astar(blocked, start, goal, 26)``,
     whose cost it returns (see the module docstring for why); the route may be another one of
-    the same cost. For many routes on one map, make a :class:`VoxelJumpPointGrid` once.
+    the same cost. It scans straight lines; for many routes on one map, make a
+    :class:`VoxelJumpPointGrid` once, which tables them.
 
     Parameters
     ----------
@@ -516,4 +600,4 @@ def voxel_jps(blocked: np.ndarray, start: Sequence[int], goal: Sequence[int]) ->
         voxels with its padding, or does not fit in memory; the search reached routes of more than
         :data:`MAX_MOVES` moves of one kind.
     """
-    return VoxelJumpPointGrid(blocked).route(start, goal)
+    return VoxelJumpPointGrid(blocked, jump_table=False).route(start, goal)
