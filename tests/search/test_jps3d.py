@@ -4,7 +4,9 @@ samples of the Warframe maps, the pruning at work, the bounded scans, landmarks 
 
 from __future__ import annotations
 
+import copy
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -180,6 +182,16 @@ def test_a_map_above_the_kept_size_routes_on_fresh_arrays_every_time(monkeypatch
         assert getattr(grid._kept, "state", None) is None
 
 
+def test_a_grid_pickles_and_copies_without_its_kept_arrays():
+    blocked = building(1)
+    grid = VoxelJumpPointGrid(blocked)
+    s, t = (1, 1, 1), (46, 46, 25)
+    want = grid.route(s, t).cost  # (arrays now kept)
+    for other in (pickle.loads(pickle.dumps(grid)), copy.deepcopy(grid)):
+        assert other.route(s, t).cost == want == pytest.approx(grid_astar(blocked, s, t, 26).cost, rel=1e-12)
+        assert other._kept is not grid._kept
+
+
 def test_the_grid_is_a_copy_of_the_map():
     blocked = np.zeros((3, 10, 3), bool)
     grid = VoxelJumpPointGrid(blocked)
@@ -190,7 +202,7 @@ def test_the_grid_is_a_copy_of_the_map():
 @pytest.mark.parametrize(("blocked", "match"), [
     (np.zeros((4, 4), bool), "3D map, got 2"), (np.zeros((2, 2, 2, 2), bool), "3D map, got 4"),
     ([[[0, 0], [0]], [[0, 0], [0, 0]]], "not a rectangular array"),
-    (np.full((3, 3, 3), "0"), "not booleans or numbers"),
+    (np.full((3, 3, 3), "0"), "not booleans or real numbers"),
     (np.broadcast_to(np.zeros((1, 1, 1), bool), (3000, 3000, 3000)), "too large"),  # 27 G voxels, none copied
 ])
 def test_a_bad_map_is_one_line(blocked, match):
@@ -232,7 +244,7 @@ def test_bad_cells_name_the_cell(cell, match):
 
 
 def test_a_route_of_more_moves_than_are_counted_is_refused_in_one_line(monkeypatch):
-    monkeypatch.setattr(jps3d, "MAX_MOVES", 20)  # (2,097,023 moves of one kind on the real limit)
+    monkeypatch.setattr(jps3d, "MAX_MOVES", 20)  # (the real limit: 2,097,024 moves of one kind)
     blocked = np.zeros((1, 1, 60), bool)
     assert voxel_jps(blocked, (0, 0, 0), (0, 0, 20)).cost == 20  # 16 moves at its last expansion
     with pytest.raises(InvalidInputError, match=r"more than 20 moves of one kind.*use grid_astar") as info:

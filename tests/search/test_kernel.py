@@ -13,6 +13,7 @@ import math
 import re
 
 import numpy as np
+import pandas as pd
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -362,6 +363,22 @@ def test_the_reference_search_names_a_float_cell_instead_of_failing_on_it():
 def test_a_ragged_map_is_one_line_for_the_reference_grid_too():
     with pytest.raises(InvalidInputError, match="the map is not a rectangular array of occupancy values"):
         GridGraph([[0, 1, 0], [0, 0]], 4)
+
+
+@pytest.mark.parametrize("blocked", [np.full((3, 3), "0"), [[0, None, 0], [0, 0, 0]], np.zeros((3, 3), complex),
+                                     pd.DataFrame({"a": [True, pd.NA], "b": [False, False]}, dtype="boolean")])
+def test_a_map_of_strings_none_complex_or_missing_values_is_one_line(blocked):
+    """A map of the strings "0" would otherwise count every cell as occupied; None as free."""
+    for search in (lambda: grid_astar(blocked, (0, 0), (1, 2), 8), lambda: GridGraph(blocked, 4)):
+        with pytest.raises(InvalidInputError, match=r"not booleans or real numbers|not a rectangular array") as info:
+            search()
+        assert "\n" not in str(info.value)
+
+
+def test_a_map_of_python_bools_and_numbers_as_objects_is_taken():
+    blocked = np.array([[False, True, 0], [0.0, False, np.bool_(False)]], dtype=object)
+    assert grid_astar(blocked, (0, 0), (1, 2), 4).cost == 3.0
+    assert astar(GridGraph(blocked, 4), (0, 0), (1, 2)).cost == 3.0
 
 
 def test_a_float_cell_given_as_a_generator_is_named_too():

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import numbers
 from collections.abc import Iterable
 
 import numpy as np
@@ -24,16 +25,18 @@ _VALID = {2: (4, 8), 3: (6, 18, 26)}
 
 def occupancy(blocked) -> np.ndarray:
     """``blocked`` as a boolean array (True, or any nonzero value, NaN included: occupied); a map
-    that is no rectangular array of booleans or numbers (ragged rows, strings, objects) raises
-    :class:`InvalidInputError`."""
+    that is no rectangular array of booleans or real numbers (ragged rows, strings, None, complex
+    numbers) raises :class:`InvalidInputError`."""
     try:
         values = np.asarray(blocked)
     except (TypeError, ValueError) as exc:
         raise InvalidInputError(f"the map is not a rectangular array of occupancy values ({exc})") from None
+    if values.dtype.kind == "O" and all(isinstance(v, (bool, np.bool_, numbers.Real)) for v in values.flat):
+        values = values.astype(float)  # (a list or object array of Python bools and numbers)
     if values.dtype.kind not in "biuf":
         raise InvalidInputError(
-            f"the map's values are of type {values.dtype} (not booleans or numbers): occupancy must be True/False "
-            "or 1/0")
+            f"the map's values are of type {values.dtype} (not booleans or real numbers): occupancy must be "
+            "True/False or 1/0")
     return values.astype(bool, copy=False)
 
 

@@ -28,7 +28,7 @@ of Sturtevant and Rabin 2016, *Canonical orderings on grids*, IJCAI, in 3D). Sto
 only adds jump points, so it never changes the cost. Why not more: scanning diagonals too, as 2D
 jump point search does, sweeps whole volumes from every jump point in open space (on one long
 Warframe A1 route, where A* takes 4–5 s, a first version took 86 s), and so do long straight
-scans (up to 255 voxels: 17 s; 8: about 4 s, docs/planning.md).
+scans (up to 255 voxels: 17 s; tabled, 3.0 s; docs/planning.md).
 A prepared grid (``VoxelJumpPointGrid(..., jump_table=True)``, the default) does every straight
 scan once, from every free voxel in each of the 6 directions, into a table of one byte each
 (:func:`_straight_jumps`; Harabor and Grastien 2012's JPS+): a straight jump then costs one read
@@ -457,7 +457,8 @@ class _State:
 
 
 #: a grid of up to this many voxels (padded) keeps its search arrays between routes, per thread
-#: (22 bytes a voxel, so at most 352 MiB); a larger one gets fresh arrays every route
+#: (22 bytes a voxel, so at most 352 MiB per grid and thread, of which only the pages a search
+#: wrote are resident); a larger one gets fresh arrays every route
 REUSE_CELLS = 1 << 24
 #: the largest map (padded) [voxels]: a heap row's place is kept as an int32
 MAX_VOXELS = 2**31 - 1
@@ -511,7 +512,7 @@ class VoxelJumpPointGrid:
         #: the landmark voxels ``(x, y, z)`` (empty without landmarks)
         self.landmarks = [tuple(v - 1 for v in cell) for cell in cells]
         self._pad = box.view(np.uint8).reshape(-1)
-        self._kept = threading.local()
+        self._kept = threading.local()  # (per thread: the search arrays kept between routes)
         self._jumps = None
         if jump_table:
             try:
@@ -520,6 +521,16 @@ class VoxelJumpPointGrid:
             except MemoryError:
                 raise InvalidInputError(f"the jump table of {blocked.size:,} voxels (7 bytes a voxel) does not fit in "
                                         "memory; pass jump_table=False") from None
+
+    def __getstate__(self) -> dict:
+        """For pickling and copying: everything but the kept search arrays (made again on use)."""
+        state = self.__dict__.copy()
+        del state["_kept"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._kept = threading.local()
 
     def route(self, start: Sequence[int], goal: Sequence[int]) -> SearchResult:
         """A least-cost 26-connected route from ``start`` to ``goal`` (voxels ``(x, y, z)``);
@@ -596,7 +607,7 @@ def voxel_jps(blocked: np.ndarray, start: Sequence[int], goal: Sequence[int]) ->
     CellError
         ``start`` or ``goal`` is outside the array, blocked or not a voxel index.
     InvalidInputError
-        ``blocked`` is not a 3D array of booleans or numbers, or has more than :data:`MAX_VOXELS`
+        ``blocked`` is not a 3D array of booleans or real numbers, or has more than :data:`MAX_VOXELS`
         voxels with its padding, or does not fit in memory; the search reached routes of more than
         :data:`MAX_MOVES` moves of one kind.
     """
