@@ -42,3 +42,22 @@ def assert_clean_rejection(argv: list[str], names: Iterable[str], *, leaves_no: 
     for p in leaves_no:
         assert not Path(p).exists(), f"{p} was left behind by {argv}"
     return message[0]
+
+
+#: flights at most when an emulated fleet is landed for a gap in its state stream: at a high time
+#: scale a short stall of a busy test machine is a long gap in emulated time (at 40, a 0.5 s stall
+#: is 20 s), and the executor then rightly lands every drone; that rule has its own tests
+#: (tests/flight/test_executor_udp.py). Any other failure, or a gap in every try, is the result.
+STALL_TRIES = 2
+
+
+def fly_through_stalls(argv: list[str], flown: list, capsys) -> tuple[int, str]:
+    """``main(argv)`` (an emulated ``uavplan fly``) and its stdout, flown again (``flown``, the
+    runs kept by the ``flown`` fixture, emptied first) if it was landed for a gap in the state."""
+    for attempt in range(STALL_TRIES):
+        code = main([str(a) for a in argv])
+        out = capsys.readouterr().out
+        if code == 0 or "gap in the state" not in out or attempt == STALL_TRIES - 1:
+            break
+        flown.clear()
+    return code, out

@@ -9,8 +9,7 @@ import json
 
 import pytest
 
-from tests.cli_harness import run_cli
-from uavplan.cli import main
+from tests.cli_harness import fly_through_stalls, run_cli
 from uavplan.data import path
 from uavplan.fleet import plan_fleet
 from uavplan.flight import closest_approach, separation_of
@@ -23,10 +22,6 @@ pytestmark = pytest.mark.udp
 ROOM_FILE = path("environments", "eight-drones.json")
 #: emulated seconds per wall second: each flight takes about 6 s of wall time
 TIME_SCALE = "40"
-#: flights at most, when a flight is landed for a gap in the state stream: at 40 emulated seconds a wall
-#: second, a 0.5 s stall of a busy test machine is a 20 s gap, and the executor then rightly lands every
-#: drone (that rule has its own tests: tests/flight/test_executor_udp.py); any other failure fails at once
-STALL_TRIES = 2
 #: the emulator's exact (drift-free) motion is floating point: 1 mm is far below any real loss of separation
 TOL_M = 1e-3
 
@@ -44,12 +39,8 @@ def test_eight_drones_flown_from_the_command_line_keep_the_separation_at_every_s
     assert code == 0, err
     data = json.loads(plan_file.read_text())
     assert data["strategy"] == strategy and len(data["drones"]) == 8 and all(d["schedule"] for d in data["drones"])
-    for attempt in range(STALL_TRIES):
-        code = main(["fly", str(plan_file), "--emulate", "--time-scale", TIME_SCALE, "--quiet"])
-        out = capsys.readouterr().out
-        if code == 0 or "gap in the state" not in out or attempt == STALL_TRIES - 1:
-            break
-        flown.clear()  # a stalled machine: the executor rightly landed the fleet; fly the plan again
+    argv = ["fly", plan_file, "--emulate", "--time-scale", TIME_SCALE, "--quiet"]
+    code, out = fly_through_stalls(argv, flown, capsys)
     assert code == 0, out
     (run,) = flown
     assert run["drift"] == Drift()  # no drift: the schedules alone keep them apart

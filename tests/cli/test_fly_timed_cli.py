@@ -11,7 +11,7 @@ import math
 
 import pytest
 
-from tests.cli_harness import assert_clean_rejection, run_cli
+from tests.cli_harness import assert_clean_rejection, fly_through_stalls, run_cli
 from uavplan.cli import main
 from uavplan.data import path
 from uavplan.fleet import plan_fleet
@@ -57,8 +57,10 @@ def test_a_time_aware_plan_is_flown_on_its_schedule_and_keeps_the_separation(pla
     data = json.loads(plans[strategy].read_text())
     assert data["version"] == 2 and data["strategy"] == strategy and data["tick_s"] > 0
     assert all(len(d["schedule"]) >= 2 for d in data["drones"])
-    assert main(["fly", str(plans[strategy]), "--emulate", "--time-scale", "10", "--quiet"]) == 0, capsys.readouterr()
-    assert "in step with its schedule" in capsys.readouterr().out
+    argv = ["fly", plans[strategy], "--emulate", "--time-scale", "10", "--quiet"]
+    code, out = fly_through_stalls(argv, flown, capsys)
+    assert code == 0, out
+    assert "in step with its schedule" in out
     (run,) = flown
     assert run["time_scale"] == 10
     room, report, missions = _expected(strategy)
