@@ -25,19 +25,11 @@ import argparse
 
 import bench_landmarks as bl  # benchmarks/bench_landmarks.py, beside this script
 import numpy as np
-from scipy import ndimage
 
 from uavplan.search import VoxelJumpPointGrid, grid_astar
+from uavplan.search.kernel.landmarks import largest_part
 
 MAPS = ("building-128", "building-400x400x40", "random-400x400x40", "warframe-Complex", "warframe-A1")
-
-
-def largest_part(blocked: np.ndarray) -> np.ndarray:
-    """Flat indices of the free voxels of the largest face-connected part."""
-    labels, _ = ndimage.label(~blocked)
-    sizes = np.bincount(labels.ravel())
-    sizes[0] = 0
-    return np.flatnonzero(labels.ravel() == int(np.argmax(sizes)))
 
 
 def bench(name: str, args) -> None:
@@ -48,7 +40,7 @@ def bench(name: str, args) -> None:
     problems = [(s, t, opt, "listed") for s, t, opt in case.problems]
     rng = np.random.default_rng(args.seed)
     pairs = args.pairs if blocked.size < 50_000_000 else min(args.pairs, 5)  # A1: A* takes seconds a route
-    for a, b in rng.choice(largest_part(blocked), size=(pairs, 2)):
+    for a, b in rng.choice(np.flatnonzero(largest_part(blocked)), size=(pairs, 2)):
         problems.append((tuple(map(int, np.unravel_index(a, blocked.shape))),
                          tuple(map(int, np.unravel_index(b, blocked.shape))), None, "random"))
     grid_astar(blocked, problems[0][0], problems[0][0], 26)  # compiled code loaded before timing

@@ -72,7 +72,7 @@ from uavplan.search.kernel.grid import _cell, _lazy_zeros, _result
 from uavplan.search.kernel.jps import no_route, own_map
 from uavplan.search.kernel.landmarks import choose_landmarks, search_from_goal
 from uavplan.search.result import SearchResult
-from uavplan.world.grid_graph import occupancy
+from uavplan.world.grid_graph import GridGraph, occupancy
 
 _SQRT2 = math.sqrt(2.0)
 _SQRT3 = math.sqrt(3.0)
@@ -179,10 +179,10 @@ def _straight_jumps(pad, delta, across_u, across_v, across, straight):
 
 
 @jit
-def _tabled_jump(jumps, column, m, x, y, z, gx, gy, gz):
-    """The straight move ``m`` from ``(x, y, z)`` by the table: steps to the next jump point (the
-    goal if it comes first), or -1 if a blocked voxel comes first."""
-    d = np.int64(jumps[column])
+def _tabled_jump(jumps, node, m, x, y, z, gx, gy, gz):
+    """The straight move ``m`` from voxel ``node = (x, y, z)`` by the table: steps to the next
+    jump point (the goal if it comes first), or -1 if a blocked voxel comes first."""
+    d = np.int64(jumps[node, _COLUMN[m]])
     mx, my, mz = _MOVES[m, 0], _MOVES[m, 1], _MOVES[m, 2]
     k = 0  # the goal's distance ahead on this line (0: not on it)
     if mx != 0 and gy == y and gz == z:
@@ -208,24 +208,21 @@ def _move_tables() -> tuple[np.ndarray, ...]:
     def mask(vectors) -> int:
         return sum(1 << index[v] for v in set(vectors))
 
-    def box(m):  # the non-zero corners of m's bounding box
-        return [e for e in np.ndindex(*(2,) * 3)
-                if any(e) and all(ei == 0 or mi != 0 for ei, mi in zip(e, m))
-                for e in [tuple(ei * mi for ei, mi in zip(e, m))]]
+    def box(m):  # the non-zero corners of m's bounding box: m's parts, m itself included
+        return [m, *GridGraph._box(m)]
 
     def add(*vs):
         return tuple(int(sum(c)) for c in zip(*vs))
 
     need = np.array([mask(box(m)) for m in moves], np.int64)
-    natural = np.array([mask(box(m)) for m in moves] + [(1 << 26) - 1], np.int64)
+    natural = np.append(need, (1 << 26) - 1)  # a move's parts are its box's corners; row 26: the start
     forced = np.zeros((26, 8, 3), np.int64)
     n_forced = np.zeros(26, np.int64)
     for k, m in enumerate(moves):
-        free_axes = [a for a in range(3) if m[a] == 0]
-        if len(free_axes) == 0:
-            continue
+        if all(m):
+            continue  # nothing is across a three-axis move
         parts = box(m)
-        behind = [add(tuple(-c for c in m), e) for e in [(0, 0, 0)] + [p for p in parts if p != m]]
+        behind = [add(tuple(-c for c in m), e) for e in [(0, 0, 0), *GridGraph._box(m)]]
         for t in moves:
             if any(t[a] != 0 for a in range(3) if m[a] != 0):
                 continue  # not across m
@@ -263,6 +260,12 @@ def _value(a, b, c):
     are independent over the rationals, so two costs are equal exactly when their counts are,
     and then their floats are too (ties stay ties, whatever the order of the moves)."""
     return a + _SQRT2 * b + _SQRT3 * c
+
+
+@jit
+def _unpack(packed):
+    """The move counts ``(straight, face, space)`` of a packed cost (see :data:`_FIELD`)."""
+    return packed & _MASK, (packed >> _FIELD) & _MASK, packed >> (2 * _FIELD)
 
 
 @jit
@@ -329,7 +332,7 @@ def _search(pad, sx, sy, start, goal, delta, across_u, across_v, g, move, length
             if node == goal:
                 return FOUND, n_expanded, n_queued, heap
             packed = g[node]
-            ga, gb, gc = packed & _MASK, (packed >> _FIELD) & _MASK, packed >> (2 * _FIELD)
+            ga, gb, gc = _unpack(packed)
             if ga > most or gb > most or gc > most:
                 return TOO_LONG, n_expanded, n_queued, heap
             free = 0
@@ -360,16 +363,15 @@ def _search(pad, sx, sy, start, goal, delta, across_u, across_v, g, move, length
                     if jumps is None:
                         steps = _scan_straight(pad, node, delta[m], across_u[m], across_v[m], goal, across)
                     else:
-                        steps = _tabled_jump(jumps[node], _COLUMN[m], m, x, y, z, gx, gy, gz)
+                        steps = _tabled_jump(jumps, node, m, x, y, z, gx, gy, gz)
                     if steps < 0:
                         continue
                 j = node + steps * delta[m]
                 na, nb, nc = ga + (steps if kind == 1 else 0), gb + (steps if kind == 2 else 0), gc + (
                     steps if kind == 3 else 0)
                 if move[j] != 0:
-                    old = g[j]
-                    if not _value(na, nb, nc) < _value(old & _MASK, (old >> _FIELD) & _MASK,
-                                                       old >> (2 * _FIELD)) - 1e-9:
+                    oa, ob, oc = _unpack(g[j])
+                    if not _value(na, nb, nc) < _value(oa, ob, oc) - 1e-9:
                         continue
                 else:
                     queued[n_queued] = j
@@ -437,9 +439,7 @@ def _clear(g, move, length, pos, queued, n_queued):
 def padded(blocked: np.ndarray) -> np.ndarray:
     """``blocked`` (3D, bool) with a blocked voxel added on every side: every move from a voxel
     of the map then stays inside the array."""
-    out = np.ones(tuple(n + 2 for n in blocked.shape), bool)
-    out[1:-1, 1:-1, 1:-1] = blocked
-    return out
+    return np.pad(blocked, 1, constant_values=True)
 
 
 class _State:

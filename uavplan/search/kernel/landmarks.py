@@ -89,12 +89,7 @@ def choose_landmarks(blocked: np.ndarray, count: int, connectivity: int, max_byt
             f"over max_bytes ({max_bytes / 2**30:.1f} GiB); use fewer landmarks or raise max_bytes")
     if count == 0 or blocked.all():  # (no pass over the map for a search without landmarks)
         return [], None, 0.0
-    from scipy import ndimage  # (lazily: only a prepared map needs it)
-
-    labels, _n = ndimage.label(~blocked)  # face-connected parts, numbered 1, 2, ...
-    largest = int(np.argmax(np.bincount(labels.ravel())[1:])) + 1
-    first = np.unravel_index(int(np.argmax(labels.ravel() == largest)), blocked.shape)
-    del labels
+    first = np.unravel_index(int(np.argmax(largest_part(blocked).ravel())), blocked.shape)
     far = _or_minus_one(grid_distances(blocked, first, connectivity).ravel())
     cells: list[tuple[int, ...]] = []
     table = np.empty((blocked.size, count))  # filled column by column, no second copy
@@ -118,6 +113,16 @@ def choose_landmarks(blocked: np.ndarray, count: int, connectivity: int, max_byt
     if connectivity in (4, 6):
         tol = 0.0  # unit steps: every entry is a whole number, summed exactly (below 2**53)
     return cells, table, tol
+
+
+def largest_part(blocked: np.ndarray) -> np.ndarray:
+    """The free cells of the map's largest face-connected part (bool, the map's shape; the first
+    such part in C order when two tie), by :func:`scipy.ndimage.label`. At least one cell must be
+    free."""
+    from scipy import ndimage  # (lazily: only a prepared map needs it)
+
+    labels, _n = ndimage.label(~blocked)  # face-connected parts, numbered 1, 2, ...
+    return labels == int(np.argmax(np.bincount(labels.ravel())[1:])) + 1
 
 
 def search_from_goal(table: np.ndarray | None, start: int, goal: int) -> bool:
